@@ -1,0 +1,10 @@
+add_library(stork_types INTERFACE)
+target_include_directories(stork_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(stork_types INTERFACE Eigen3::Eigen)
+
+add_subdirectory(log)
+add_subdirectory(config)
+add_subdirectory(model)
+add_subdirectory(dynamics)
+add_subdirectory(qp)
+add_subdirectory(dds)
