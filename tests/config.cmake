@@ -1,0 +1,3 @@
+add_executable(test_config unit/test_config.cc)
+target_link_libraries(test_config PRIVATE stork_config stork_log stork_test_support Catch2::Catch2WithMain stork_warnings)
+catch_discover_tests(test_config)
