@@ -11,6 +11,8 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Every executable (processes, tests, benchmarks) lands in build/bin, where deploy/stork finds it.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(STORK_WARNINGS_AS_ERRORS "Treat warnings in Stork's own code as errors" OFF)
 option(STORK_BUILD_TESTS "Build the tests" ON)
