@@ -1,0 +1,47 @@
+#pragma once
+// QoS profile selection. Every QoS setting lives in deploy/qos/stork_qos.xml; code only picks a
+// profile by name (STYLE.md: "QoS lives in XML profiles selected by name") and never sets QoS after.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stork::dds {
+
+/// Timing mode of a run (DESIGN.md "Timing modes").
+enum class Mode {
+  kLockstep,  ///< the simulator waits for the command of every tick; every sample is delivered
+  kRealtime,  ///< wall-clock 1 kHz, newest sample wins (zero-order hold)
+};
+
+/// Kind of data flow, which decides the profile family.
+enum class Flow {
+  kStream,  ///< one sample per control tick (SensorData, GroundTruth, JointCommand, ...)
+  kEvent,   ///< rare requests and reports (Disturbance, DisturbanceReport); same in both modes
+};
+
+/// "lockstep" -> kLockstep, "realtime" -> kRealtime; throws std::invalid_argument otherwise.
+Mode ParseMode(const std::string& text);
+const char* ModeName(Mode mode);
+
+/// Profile names in stork_qos.xml.
+std::string ParticipantProfile(Mode mode);
+std::string WriterProfile(Mode mode, Flow flow);
+std::string ReaderProfile(Mode mode, Flow flow);
+/// Every profile name the code can ask for (the unit test checks each exists in the file).
+std::vector<std::string> AllProfileNames();
+
+/// The QoS file to load: $STORK_QOS_FILE if set, else `configured` if non-empty, else
+/// deploy/qos/stork_qos.xml next to the executable's tree (../deploy, ../../deploy, ...), else
+/// the source tree's copy. Throws std::runtime_error if none exists.
+std::string ResolveQosFile(const std::string& configured = "");
+
+/// Loads the profiles of `path` into the participant factory once per process (repeat calls with
+/// the same path are no-ops). Throws std::runtime_error if Fast DDS rejects the file.
+void LoadQosProfiles(const std::string& path);
+
+/// Domain id: $STORK_DOMAIN_ID if set (lets parallel test runs isolate), else `configured` if set,
+/// else 0. Throws std::invalid_argument outside 0..232.
+int ResolveDomainId(std::optional<int> configured = std::nullopt);
+
+}  // namespace stork::dds

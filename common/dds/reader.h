@@ -1,0 +1,104 @@
+#pragma once
+// Typed DataReader created from a named XML profile, with a wait-for-sample that sleeps on a
+// WaitSet (a ReadCondition on unread samples) in the caller's thread: no listener thread hop for
+// data and no spinning.
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/ReadCondition.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+
+#include "dds/events.h"
+#include "dds/participant.h"
+
+namespace stork::dds {
+
+/// Receives messages of type Msg. Use from one thread. Destroy before its Participant.
+template <typename Msg>
+class Reader {
+ public:
+  /// Creates the reader on `topic` from `profile` (default: ReaderProfile(participant mode, the
+  /// message's flow)). Throws std::runtime_error if the profile is unknown or creation fails.
+  explicit Reader(Participant& participant, const std::string& topic = MsgTraits<Msg>::kTopic,
+                  std::optional<std::string> profile = std::nullopt)
+      : subscriber_(participant.subscriber()), events_(topic + " reader") {
+    namespace fdds = eprosima::fastdds::dds;
+    const std::string name =
+        profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow));
+    reader_ = subscriber_->create_datareader_with_profile(participant.GetTopic<Msg>(topic), name,
+                                                          &events_, ReaderEvents::Mask());
+    if (reader_ == nullptr) {
+      throw std::runtime_error("cannot create DataReader on " + topic + " from profile " + name);
+    }
+    unread_ = reader_->create_readcondition(fdds::NOT_READ_SAMPLE_STATE, fdds::ANY_VIEW_STATE,
+                                            fdds::ANY_INSTANCE_STATE);
+    if (unread_ == nullptr) throw std::runtime_error("cannot create ReadCondition on " + topic);
+    waitset_.attach_condition(*unread_);
+  }
+  ~Reader() {
+    waitset_.detach_condition(*unread_);
+    reader_->delete_readcondition(unread_);
+    subscriber_->delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// Takes the oldest unread sample into `out`; false (out unchanged) if there is none.
+  bool Take(Msg& out) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&scratch_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        out = scratch_;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// Takes the oldest unread sample, sleeping up to `timeout` for one to arrive; false on timeout.
+  bool WaitTake(Msg& out, std::chrono::nanoseconds timeout) {
+    if (Take(out)) return true;
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      const auto left = deadline - std::chrono::steady_clock::now();
+      if (left <= std::chrono::nanoseconds::zero()) return Take(out);
+      const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
+      eprosima::fastdds::dds::ConditionSeq active;
+      waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                                           static_cast<std::uint32_t>(ns % 1'000'000'000)));
+      if (Take(out)) return true;
+    }
+  }
+
+  /// Drains every unread sample and keeps the newest in `out`; returns how many were taken
+  /// (0: out unchanged). Realtime consumers use this (zero-order hold on the newest data).
+  int TakeLatest(Msg& out) {
+    int n = 0;
+    while (Take(out)) ++n;
+    return n;
+  }
+
+  /// Waits until `count` writers are matched; true if they are.
+  bool WaitMatched(int count, std::chrono::milliseconds timeout) const {
+    return events_.WaitMatched(count, timeout);
+  }
+  EventCounts events() const { return events_.counts(); }
+  eprosima::fastdds::dds::DataReader* get() const { return reader_; }
+
+ private:
+  eprosima::fastdds::dds::Subscriber* subscriber_;
+  ReaderEvents events_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  eprosima::fastdds::dds::ReadCondition* unread_ = nullptr;
+  eprosima::fastdds::dds::WaitSet waitset_;
+  Msg scratch_;
+};
+
+}  // namespace stork::dds

@@ -1,0 +1,154 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  Stork's QoS: the ONE place where DDS quality of service is set (docs/dds.md explains each choice).
+  Code selects profiles by name (common/dds/qos.h) and never changes QoS after loading them.
+
+  Profiles
+    stork_participant_lockstep / _realtime   participants (short lease: a killed peer unmatches in ~2 s)
+    stork_lockstep_stream_writer / _reader   per-tick streams in lockstep: every sample delivered
+    stork_realtime_stream_writer / _reader   per-tick streams in realtime: newest sample only
+    stork_event_writer / _reader             disturbance requests and reports (both modes)
+
+  Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
+  synchronous publication (no publisher thread hop), WaitSets in the reading thread (set in code,
+  which is not QoS), BEST_EFFORT + KEEP_LAST 1 for realtime streams.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <participant profile_name="stork_participant_lockstep">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="stork_participant_realtime">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- Lockstep: reliable and keep-all, so every tick reaches every reader (determinism, logging).
+         A stuck reader blocks write() for at most max_blocking_time; the writer reports it. The
+         200 ms deadline is only a coarse "stream stalled" alarm: lockstep timing is measured in the
+         application from header stamps (1 ms DDS deadlines misfire in Fast DDS 2.9.1). -->
+    <data_writer profile_name="stork_lockstep_stream_writer">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>1</sec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>50000000</nanosec></announcement_period>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="stork_lockstep_stream_reader">
+      <topic>
+        <historyQos><kind>KEEP_ALL</kind></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1024</max_samples>
+          <allocated_samples>64</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Realtime: every process works on the newest sample; an old one is worth nothing, so no
+         retransmission (BEST_EFFORT) and a one-deep history. 5 ms deadline = coarse alarm (5 missed
+         ticks); the per-tick staleness is measured by the application watchdog. -->
+    <data_writer profile_name="stork_realtime_stream_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>25000000</nanosec></announcement_period>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="stork_realtime_stream_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>
+      </qos>
+    </data_reader>
+
+    <!-- Events (Disturbance, DisturbanceReport): rare, must not be lost, keep a short history.
+         Volatile on purpose: a restarted simulator must not replay old disturbance requests. -->
+    <data_writer profile_name="stork_event_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="stork_event_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+    </data_reader>
+  </profiles>
+</dds>
