@@ -79,6 +79,17 @@ void SimbodyRobot::GetState(const SimTK::State& s, Eigen::VectorXd& q, Eigen::Ve
   }
 }
 
+std::vector<int> SimbodyRobot::UIndexOfV(const SimTK::State& s) const {
+  std::vector<int> index(static_cast<std::size_t>(nv()));
+  const int u0 = base.getFirstUIndex(s);
+  for (int i = 0; i < 3; ++i) {
+    index[static_cast<std::size_t>(i)] = u0 + 3 + i;      // v_WT
+    index[static_cast<std::size_t>(3 + i)] = u0 + i;      // w_WT
+  }
+  for (std::size_t j = 0; j < joints.size(); ++j) index[6 + j] = joints[j].getFirstUIndex(s);
+  return index;
+}
+
 std::unique_ptr<SimbodyRobot> BuildSimbodyRobot(const std::string& urdf_path,
                                                 const std::vector<std::string>& joint_order,
                                                 double gravity) {

@@ -58,6 +58,9 @@ struct SimbodyRobot {
   void SetState(SimTK::State& s, const Eigen::VectorXd& q, const Eigen::VectorXd& v) const;
   /// Simbody Q/U -> Stork q (nq) / v (nv); resizes q and v if needed.
   void GetState(const SimTK::State& s, Eigen::VectorXd& q, Eigen::VectorXd& v) const;
+  /// For each Stork v index, the index of the same mobility in Simbody's U (and in the rows and
+  /// columns of calcM, calcFrameJacobian, ...). `s` must be realised to Model.
+  std::vector<int> UIndexOfV(const SimTK::State& s) const;
 };
 
 /// Builds the Simbody model of the URDF at `urdf_path`. `joint_order` lists every movable joint
