@@ -1,1 +1,3 @@
 add_subdirectory(disturb)
+add_subdirectory(planner)
+add_subdirectory(estimator)
