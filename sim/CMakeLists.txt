@@ -7,3 +7,19 @@ target_link_libraries(stork_simbody_model
   PUBLIC ${Simbody_LIBRARIES} Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model stork_warnings)
 # ---- end stork_simbody_model ----------------------------------------------------------------
+
+# ---- stork-sim process (owner: DDS developer) -----------------------------------------------
+# The thin DDS shell around stork_sim_core: sim/main.cc and the IDL <-> core conversions.
+if(TARGET stork_sim_core)
+  add_library(stork_sim_conversions STATIC sim_conversions.cc)
+  target_link_libraries(stork_sim_conversions
+    PUBLIC stork_sim_core stork_dds
+    PRIVATE stork_warnings)
+  add_executable(stork-sim main.cc)
+  target_compile_definitions(stork-sim PRIVATE
+    STORK_SOURCE_DIR="${STORK_SOURCE_DIR}" STORK_URDF="${STORK_URDF}")
+  target_link_libraries(stork-sim PRIVATE
+    stork_sim_conversions stork_sim_core stork_dds stork_config stork_log CLI11::CLI11
+    stork_warnings)
+endif()
+# ---- end stork-sim process ------------------------------------------------------------------

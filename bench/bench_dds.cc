@@ -1,0 +1,501 @@
+// DDS round-trip latency between two processes with Stork's realtime QoS, against a raw UDP socket
+// ping-pong on loopback measured in the same run.
+//
+//   bench_dds [--json FILE] [--samples N] [--levers]
+//
+// The parent process pings at 1 kHz (absolute-time sleeps) and a child process (this binary,
+// fork/exec'd in an echo role) sends every message straight back. The message is a SensorData
+// (the largest per-tick message of the control loop). --levers also measures Fast DDS variants,
+// one latency lever at a time (docs/dds.md records the figures).
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <spdlog/spdlog.h>
+
+#include "dds/clock.h"
+#include "dds/participant.h"
+#include "dds/reader.h"
+#include "dds/writer.h"
+#include "log/log.h"
+
+namespace fdds = eprosima::fastdds::dds;
+
+namespace {
+
+constexpr const char* kPingTopic = "stork/bench_ping";
+constexpr const char* kPongTopic = "stork/bench_pong";
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop = true; }
+
+// ---- statistics -----------------------------------------------------------------------------
+
+struct Stats {
+  double p50 = 0, p90 = 0, p99 = 0, max = 0;
+  std::size_t n = 0, lost = 0;
+};
+
+Stats Summarise(std::vector<double> us, std::size_t lost) {
+  Stats s;
+  s.n = us.size();
+  s.lost = lost;
+  if (us.empty()) return s;
+  std::sort(us.begin(), us.end());
+  auto pct = [&](double p) {
+    const std::size_t i = std::min(us.size() - 1, static_cast<std::size_t>(p * (us.size() - 1) + 0.5));
+    return us[i];
+  };
+  s.p50 = pct(0.50);
+  s.p90 = pct(0.90);
+  s.p99 = pct(0.99);
+  s.max = us.back();
+  return s;
+}
+
+void SleepUntil(std::int64_t t_ns) {
+  timespec ts{};
+  ts.tv_sec = t_ns / 1'000'000'000LL;
+  ts.tv_nsec = t_ns % 1'000'000'000LL;
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+// ---- child processes ------------------------------------------------------------------------
+
+pid_t SpawnSelf(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  static std::string self = [] {
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("bench_dds");
+  }();
+  argv.push_back(self.data());
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    execv(self.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+void StopChild(pid_t pid) {
+  kill(pid, SIGTERM);
+  for (int i = 0; i < 50; ++i) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+}
+
+// ---- raw UDP --------------------------------------------------------------------------------
+
+int UdpSocket() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) throw std::runtime_error("socket failed");
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) throw std::runtime_error("bind failed");
+  timeval tv{0, 200'000};
+  setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof(tv));
+  return fd;
+}
+
+int UdpEcho(int peer_port, std::size_t size) {
+  const int fd = UdpSocket();
+  sockaddr_in peer{};
+  peer.sin_family = AF_INET;
+  peer.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  peer.sin_port = htons(static_cast<std::uint16_t>(peer_port));
+  std::vector<char> buf(size);
+  sendto(fd, "hello", 5, 0, reinterpret_cast<sockaddr*>(&peer), sizeof(peer));
+  while (!g_stop && getppid() != 1) {
+    const ssize_t n = recv(fd, buf.data(), buf.size(), 0);
+    if (n > 0) sendto(fd, buf.data(), static_cast<std::size_t>(n), 0, reinterpret_cast<sockaddr*>(&peer), sizeof(peer));
+  }
+  close(fd);
+  return 0;
+}
+
+Stats UdpPingPong(int samples, int warmup, std::size_t size) {
+  const int fd = UdpSocket();
+  sockaddr_in self{};
+  socklen_t len = sizeof(self);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&self), &len);
+  const pid_t child = SpawnSelf({"--role", "udp-echo", "--port", std::to_string(ntohs(self.sin_port)),
+                                 "--size", std::to_string(size)});
+  sockaddr_in peer{};
+  socklen_t plen = sizeof(peer);
+  char hello[16];
+  bool ok = false;
+  for (int i = 0; i < 25 && !ok; ++i) {
+    ok = recvfrom(fd, hello, sizeof(hello), 0, reinterpret_cast<sockaddr*>(&peer), &plen) == 5;
+  }
+  if (!ok) {
+    StopChild(child);
+    throw std::runtime_error("UDP echo process did not start");
+  }
+  std::vector<char> out(size, 'x'), in(size);
+  std::vector<double> rtt;
+  std::size_t lost = 0;
+  std::int64_t next = stork::dds::SteadyNowNs();
+  for (int i = 0; i < samples + warmup && !g_stop; ++i) {
+    next += 1'000'000;
+    SleepUntil(next);
+    std::memcpy(out.data(), &i, sizeof(i));
+    const std::int64_t t0 = stork::dds::SteadyNowNs();
+    sendto(fd, out.data(), out.size(), 0, reinterpret_cast<sockaddr*>(&peer), sizeof(peer));
+    int got = -1;
+    while (got != i) {
+      if (recv(fd, in.data(), in.size(), 0) <= 0) break;
+      std::memcpy(&got, in.data(), sizeof(got));
+    }
+    const std::int64_t t1 = stork::dds::SteadyNowNs();
+    if (got != i) {
+      ++lost;
+      continue;
+    }
+    if (i >= warmup) rtt.push_back((t1 - t0) / 1e3);
+  }
+  StopChild(child);
+  close(fd);
+  return Summarise(std::move(rtt), lost);
+}
+
+// ---- DDS variants ---------------------------------------------------------------------------
+
+/// One configuration of the latency levers. "stork" uses deploy/qos/stork_qos.xml unchanged.
+struct Variant {
+  std::string name;
+  std::string reliability;   // RELIABLE | BEST_EFFORT
+  std::string publish_mode;  // ASYNCHRONOUS | SYNCHRONOUS
+  std::string data_sharing;  // OFF | AUTOMATIC
+  bool waitset = true;       // false: data arrives through a listener (Fast DDS's thread), handed over
+  bool fastdds_defaults = false;  // no profile at all: Fast DDS defaults (DATAWRITER/READER_QOS_DEFAULT)
+  std::string extra_writer_qos;   // more writer <qos> XML (deadline, liveliness)
+  std::string extra_reader_qos;   // more reader <qos> XML
+};
+
+// The deadline and liveliness settings of stork_realtime_stream_*, to measure their cost.
+const std::string kDeadline5ms = "<deadline><period><sec>0</sec><nanosec>5000000</nanosec></period></deadline>";
+const std::string kLivelinessW =
+    "<liveliness><kind>AUTOMATIC</kind><lease_duration><sec>0</sec><nanosec>100000000</nanosec>"
+    "</lease_duration><announcement_period><sec>0</sec><nanosec>25000000</nanosec>"
+    "</announcement_period></liveliness>";
+const std::string kLivelinessR =
+    "<liveliness><kind>AUTOMATIC</kind><lease_duration><sec>0</sec><nanosec>100000000</nanosec>"
+    "</lease_duration></liveliness>";
+
+const std::vector<Variant>& LeverVariants() {
+  static const std::vector<Variant> v = {
+      {"defaults_listener", "", "", "", false, true, "", ""},
+      {"baseline", "RELIABLE", "ASYNCHRONOUS", "OFF", false, false, "", ""},
+      {"baseline+datasharing", "RELIABLE", "ASYNCHRONOUS", "AUTOMATIC", false, false, "", ""},
+      {"baseline+synchronous", "RELIABLE", "SYNCHRONOUS", "OFF", false, false, "", ""},
+      {"baseline+waitset", "RELIABLE", "ASYNCHRONOUS", "OFF", true, false, "", ""},
+      {"baseline+best_effort", "BEST_EFFORT", "ASYNCHRONOUS", "OFF", false, false, "", ""},
+      {"datasharing+synchronous+waitset", "RELIABLE", "SYNCHRONOUS", "AUTOMATIC", true, false, "", ""},
+      {"all_levers", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", ""},
+      {"all_levers-datasharing", "BEST_EFFORT", "SYNCHRONOUS", "OFF", true, false, "", ""},
+      {"all_levers+deadline", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kDeadline5ms, kDeadline5ms},
+      {"all_levers+liveliness", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kLivelinessW, kLivelinessR},
+      {"stork", "", "", "", true, false, "", ""},
+  };
+  return v;
+}
+
+const Variant& FindVariant(const std::string& name) {
+  for (const auto& v : LeverVariants()) {
+    if (v.name == name) return v;
+  }
+  throw std::invalid_argument("unknown variant " + name);
+}
+
+/// The lever study's profiles live here, not in stork_qos.xml: they exist only to be measured.
+void LoadVariantProfiles(const Variant& v) {
+  if (v.name == "stork" || v.fastdds_defaults) return;
+  const std::string history = "<depth>1</depth>";
+  const std::string xml =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
+      "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
+      "<data_writer profile_name=\"bench_" + v.name + "_writer\"><topic><historyQos><kind>KEEP_LAST</kind>" +
+      history + "</historyQos></topic><qos><reliability><kind>" + v.reliability +
+      "</kind></reliability><publishMode><kind>" + v.publish_mode +
+      "</kind></publishMode><data_sharing><kind>" + v.data_sharing +
+      "</kind></data_sharing>" + v.extra_writer_qos + "</qos></data_writer>"
+      "<data_reader profile_name=\"bench_" + v.name + "_reader\"><topic><historyQos><kind>KEEP_LAST</kind>" +
+      history + "</historyQos></topic><qos><reliability><kind>" + v.reliability +
+      "</kind></reliability><data_sharing><kind>" + v.data_sharing +
+      "</kind></data_sharing>" + v.extra_reader_qos + "</qos></data_reader></profiles></dds>";
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(xml.c_str(), xml.size()) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("bench profiles for " + v.name + " rejected");
+  }
+}
+
+/// A typed endpoint pair (write one topic, read another) for one variant.
+class Endpoint {
+ public:
+  Endpoint(const Variant& v, const std::string& out_topic, const std::string& in_topic)
+      : variant_(v) {
+    stork::dds::ParticipantOptions o;
+    o.mode = stork::dds::Mode::kRealtime;
+    participant_ = std::make_unique<stork::dds::Participant>(o);
+    LoadVariantProfiles(v);
+    if (v.name == "stork") {
+      writer_ = std::make_unique<stork::dds::Writer<stork::msg::SensorData>>(*participant_, out_topic);
+    } else if (v.fastdds_defaults) {
+      // Fast DDS defaults for everything except reliability of the reader, which must match the
+      // default RELIABLE writer for a fair round trip (the default reader is BEST_EFFORT).
+      raw_writer_ = participant_->publisher()->create_datawriter(
+          participant_->GetTopic<stork::msg::SensorData>(out_topic), fdds::DATAWRITER_QOS_DEFAULT);
+    } else {
+      writer_ = std::make_unique<stork::dds::Writer<stork::msg::SensorData>>(
+          *participant_, out_topic, "bench_" + v.name + "_writer");
+    }
+    fdds::Topic* in = participant_->GetTopic<stork::msg::SensorData>(in_topic);
+    if (v.waitset) {
+      const std::optional<std::string> profile =
+          v.name == "stork" ? std::nullopt : std::optional<std::string>("bench_" + v.name + "_reader");
+      reader_ = std::make_unique<stork::dds::Reader<stork::msg::SensorData>>(*participant_, in_topic, profile);
+    } else if (v.fastdds_defaults) {
+      fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+      q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+      raw_reader_ = participant_->subscriber()->create_datareader(in, q, &listener_);
+    } else {
+      raw_reader_ = participant_->subscriber()->create_datareader_with_profile(
+          in, "bench_" + v.name + "_reader", &listener_);
+    }
+    if ((writer_ == nullptr && raw_writer_ == nullptr) || (reader_ == nullptr && raw_reader_ == nullptr)) {
+      throw std::runtime_error("cannot create bench endpoints for " + v.name);
+    }
+  }
+  ~Endpoint() {
+    if (raw_reader_ != nullptr) participant_->subscriber()->delete_datareader(raw_reader_);
+    if (raw_writer_ != nullptr) participant_->publisher()->delete_datawriter(raw_writer_);
+    reader_.reset();
+    writer_.reset();
+  }
+
+  bool Write(stork::msg::SensorData& m) {
+    if (writer_) return writer_->Write(m);
+    m.header().sent_ns(stork::dds::SteadyNowNs());
+    return raw_writer_->write(&m);
+  }
+
+  bool WaitTake(stork::msg::SensorData& m, std::chrono::nanoseconds timeout) {
+    if (reader_) return reader_->WaitTake(m, timeout);
+    return listener_.WaitTake(m, timeout);
+  }
+
+  /// Waits for both directions to be matched (publication and subscription).
+  bool WaitMatched(std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      fdds::PublicationMatchedStatus ps;
+      fdds::SubscriptionMatchedStatus ss;
+      (writer_ ? writer_->get() : raw_writer_)->get_publication_matched_status(ps);
+      (reader_ ? reader_->get() : raw_reader_)->get_subscription_matched_status(ss);
+      if (ps.current_count > 0 && ss.current_count > 0) return true;
+      if (std::chrono::steady_clock::now() > until) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
+ private:
+  /// Listener-driven reading: Fast DDS's thread takes the sample and hands it to the waiting
+  /// thread through a condition variable (the classic listener design).
+  class HandOff : public fdds::DataReaderListener {
+   public:
+    void on_data_available(fdds::DataReader* r) override {
+      stork::msg::SensorData m;
+      fdds::SampleInfo info;
+      while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        std::lock_guard<std::mutex> lock(mutex_);
+        latest_ = m;
+        have_ = true;
+      }
+      cv_.notify_one();
+    }
+    bool WaitTake(stork::msg::SensorData& m, std::chrono::nanoseconds timeout) {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!cv_.wait_for(lock, timeout, [&] { return have_; })) return false;
+      m = latest_;
+      have_ = false;
+      return true;
+    }
+
+   private:
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    stork::msg::SensorData latest_;
+    bool have_ = false;
+  };
+
+  Variant variant_;
+  std::unique_ptr<stork::dds::Participant> participant_;
+  std::unique_ptr<stork::dds::Writer<stork::msg::SensorData>> writer_;
+  std::unique_ptr<stork::dds::Reader<stork::msg::SensorData>> reader_;
+  fdds::DataWriter* raw_writer_ = nullptr;
+  fdds::DataReader* raw_reader_ = nullptr;
+  HandOff listener_;
+};
+
+int DdsEcho(const std::string& variant) {
+  Endpoint ep(FindVariant(variant), kPongTopic, kPingTopic);
+  stork::msg::SensorData m;
+  while (!g_stop && getppid() != 1) {
+    if (ep.WaitTake(m, std::chrono::milliseconds(200))) ep.Write(m);
+  }
+  return 0;
+}
+
+Stats DdsPingPong(const std::string& variant, int samples, int warmup) {
+  const pid_t child = SpawnSelf({"--role", "dds-echo", "--variant", variant});
+  Stats s;
+  try {
+    Endpoint ep(FindVariant(variant), kPingTopic, kPongTopic);
+    if (!ep.WaitMatched(std::chrono::milliseconds(10000))) throw std::runtime_error("echo did not match");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let both sides finish matching
+    stork::msg::SensorData ping, pong;
+    ping.imu().orientation().w(1.0);
+    std::vector<double> rtt;
+    std::size_t lost = 0;
+    std::int64_t next = stork::dds::SteadyNowNs();
+    for (int i = 0; i < samples + warmup && !g_stop; ++i) {
+      next += 1'000'000;
+      SleepUntil(next);
+      ping.header().tick(static_cast<std::uint64_t>(i));
+      const std::int64_t t0 = stork::dds::SteadyNowNs();
+      ep.Write(ping);
+      bool got = false;
+      while (ep.WaitTake(pong, std::chrono::milliseconds(50))) {
+        if (pong.header().tick() == static_cast<std::uint64_t>(i)) {
+          got = true;
+          break;
+        }
+      }
+      const std::int64_t t1 = stork::dds::SteadyNowNs();
+      if (!got) {
+        ++lost;
+        continue;
+      }
+      if (i >= warmup) rtt.push_back((t1 - t0) / 1e3);
+    }
+    s = Summarise(std::move(rtt), lost);
+  } catch (...) {
+    StopChild(child);
+    throw;
+  }
+  StopChild(child);
+  return s;
+}
+
+void Print(const std::string& what, const Stats& s) {
+  std::printf("%-34s p50 %7.1f us  p90 %7.1f us  p99 %7.1f us  max %8.1f us  (n=%zu, lost %zu)\n",
+              what.c_str(), s.p50, s.p90, s.p99, s.max, s.n, s.lost);
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"DDS vs raw UDP round-trip latency between two processes (SensorData-sized)"};
+  std::string json, role = "ping", variant = "stork";
+  int samples = 5000, warmup = 300, port = 0;
+  std::size_t size = 0;
+  bool levers = false;
+  app.add_option("--json", json, "write the figures as one flat JSON object to FILE");
+  app.add_option("--samples", samples, "round trips measured per configuration (1 kHz)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--warmup", warmup, "round trips discarded first")->check(CLI::NonNegativeNumber);
+  app.add_flag("--levers", levers, "also measure each latency lever alone (docs/dds.md)");
+  std::string only;
+  app.add_option("--lever", only, "also measure only this lever variant");
+  app.add_option("--role", role, "internal: ping | dds-echo | udp-echo")->group("");
+  app.add_option("--variant", variant, "internal: DDS variant of an echo")->group("");
+  app.add_option("--port", port, "internal: UDP port of the pinger")->group("");
+  app.add_option("--size", size, "internal: UDP payload size")->group("");
+  CLI11_PARSE(app, argc, argv);
+
+  signal(SIGTERM, OnSignal);
+  signal(SIGINT, OnSignal);
+  stork::log::Init("bench_dds", "warn");
+  try {
+    if (role == "udp-echo") return UdpEcho(port, size);
+    if (role == "dds-echo") return DdsEcho(variant);
+
+    stork::msg::SensorData probe;
+    const std::size_t msg_size = stork::msg::SensorData::getCdrSerializedSize(probe) + 4;  // + encapsulation
+    std::printf("round trip of a %zu-byte SensorData between two processes, %d samples at 1 kHz\n",
+                msg_size, samples);
+    const Stats udp = UdpPingPong(samples, warmup, msg_size);
+    Print("raw UDP loopback", udp);
+    const Stats dds = DdsPingPong("stork", samples, warmup);
+    Print("Fast DDS, Stork realtime profile", dds);
+    std::printf("ratio dds/udp p50: %.2f (target <= 2.5)\n", dds.p50 / udp.p50);
+
+    std::map<std::string, double> figures = {
+        {"dds_rtt_us_p50", dds.p50}, {"dds_rtt_us_p99", dds.p99}, {"udp_rtt_us_p50", udp.p50},
+        {"udp_rtt_us_p99", udp.p99}, {"dds_udp_rtt_ratio_p50", dds.p50 / udp.p50}};
+    if (levers || !only.empty()) {
+      for (const auto& v : LeverVariants()) {
+        if (v.name == "stork" || (!only.empty() && v.name != only)) continue;
+        const Stats s = DdsPingPong(v.name, samples, warmup);
+        Print("Fast DDS, " + v.name, s);
+        figures["dds_lever_" + v.name + "_rtt_us_p50"] = s.p50;
+        figures["dds_lever_" + v.name + "_rtt_us_p99"] = s.p99;
+      }
+    }
+    if (!json.empty()) {
+      std::ofstream f(json);
+      f << "{";
+      bool first = true;
+      for (const auto& [k, val] : figures) {
+        char buf[64];
+        std::snprintf(buf, sizeof(buf), "%.2f", val);
+        f << (first ? "" : ",") << "\n  \"" << k << "\": " << buf;
+        first = false;
+      }
+      f << "\n}\n";
+      if (!f) throw std::runtime_error("cannot write " + json);
+    }
+    return (dds.n > 0 && udp.n > 0) ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_dds: %s\n", e.what());
+    return 1;
+  }
+}

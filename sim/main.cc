@@ -1,0 +1,449 @@
+// stork-sim: the Simbody simulator process. A thin shell: flags, config, DDS wiring, the lockstep
+// or realtime tick loop around stork::sim::Simulator (sim/simulator.h), and an exit summary.
+// Topics and the timing protocol: docs/dds.md.
+
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "config/config.h"
+#include "dds/clock.h"
+#include "dds/conversions.h"
+#include "dds/participant.h"
+#include "dds/reader.h"
+#include "dds/watchdog.h"
+#include "dds/writer.h"
+#include "log/log.h"
+#include "sim/sim_conversions.h"
+#include "sim/simulator.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using stork::dds::Mode;
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;  // a failure of the simulator process itself
+constexpr int kExitUsage = 2;
+
+/// Settings of the process shell (not of the physics): timing protocol and start-up. Defaults
+/// here; overridden by --runtime-config FILE, then by flags.
+struct RuntimeConfig {
+  Mode mode = Mode::kLockstep;
+  double duration = 0.0;                ///< simulated seconds, 0 = until SIGINT/SIGTERM
+  double command_timeout = 1.0;         ///< lockstep: wait for the tick's command at most this [s]
+  bool strict = false;                  ///< lockstep: a missing command ends the run (exit 1)
+  double startup_timeout = 30.0;        ///< lockstep: wait this long for a commander to match [s]
+  int wait_ground_truth_readers = 0;    ///< lockstep: also wait for this many GroundTruth readers
+  int realtime_max_age_ticks = 3;       ///< realtime: oldest command tick still applied (ZOH) [ticks]
+  std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
+};
+
+void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
+  auto root = stork::config::Section::LoadFile(path);
+  root.RejectUnknownKeys({"command_timeout", "strict", "startup_timeout", "wait_ground_truth_readers",
+                          "realtime_max_age_ticks", "qos_file"});
+  root.Get("command_timeout", rt.command_timeout, stork::config::Positive());
+  root.Get("strict", rt.strict);
+  root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
+  root.Get("wait_ground_truth_readers", rt.wait_ground_truth_readers, stork::config::InRange(0, 64));
+  root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
+  root.Get("qos_file", rt.qos_file);
+  if (!rt.qos_file.empty()) rt.qos_file = root.ResolvePath(rt.qos_file);
+}
+
+/// deploy/config/sim.yaml next to the executable's tree (../deploy, ../../deploy, ...), else the
+/// source tree's copy; empty if none exists.
+std::string DefaultSimConfigPath() {
+  std::error_code ec;
+  fs::path dir = fs::read_symlink("/proc/self/exe", ec).parent_path();
+  for (int up = 0; up < 4 && !ec && !dir.empty(); ++up, dir = dir.parent_path()) {
+    if (fs::exists(dir / "deploy/config/sim.yaml")) return (dir / "deploy/config/sim.yaml").string();
+  }
+  const fs::path src = fs::path(STORK_SOURCE_DIR) / "deploy/config/sim.yaml";
+  return fs::exists(src) ? src.string() : std::string();
+}
+
+/// Counters of the shell, printed at exit.
+struct ShellCounters {
+  std::uint64_t command_timeouts = 0;   ///< lockstep: no command for the tick within the timeout
+  std::uint64_t late_commands = 0;      ///< lockstep: a command for an earlier tick (discarded)
+  std::uint64_t future_commands = 0;    ///< lockstep: a command for a later tick (discarded)
+  std::uint64_t missing_ticks = 0;      ///< realtime: ticks with no applicable command (fallback)
+  std::uint64_t held_ticks = 0;         ///< realtime: ticks that re-applied the newest command (ZOH)
+  std::uint64_t overruns = 0;           ///< realtime: ticks that ended after their wall-clock slot
+  std::uint64_t disturbances = 0;       ///< requests received
+  std::uint64_t disturbance_rejects = 0;
+};
+
+/// DDS endpoints of the simulator. Members are destroyed before the participant.
+struct SimNode {
+  explicit SimNode(const stork::dds::ParticipantOptions& o)
+      : participant(o),
+        sensor(participant),
+        truth(participant),
+        command(participant),
+        disturbance(participant),
+        report(participant) {}
+  stork::dds::Participant participant;
+  stork::dds::Writer<stork::msg::SensorData> sensor;
+  stork::dds::Writer<stork::msg::GroundTruth> truth;
+  stork::dds::Reader<stork::msg::JointCommand> command;
+  stork::dds::Reader<stork::msg::Disturbance> disturbance;
+  stork::dds::Writer<stork::msg::DisturbanceReport> report;
+};
+
+class SimProcess {
+ public:
+  SimProcess(const stork::sim::SimConfig& config, const RuntimeConfig& rt)
+      : rt_(rt),
+        sim_(config),
+        node_(Options(rt)),
+        command_watch_("stork/joint_command", WatchLimits(rt)) {}
+
+  int Run() {
+    if (rt_.mode == Mode::kLockstep && !WaitForPeers()) return kExitFailure;
+    const std::uint64_t max_ticks =
+        rt_.duration > 0 ? static_cast<std::uint64_t>(rt_.duration / sim_.config().control_period + 0.5) : 0;
+    spdlog::info("running {} on DDS domain {} ({})", stork::dds::ModeName(rt_.mode),
+                 node_.participant.domain_id(),
+                 max_ticks ? fmt::format("{} ticks", max_ticks) : std::string("until SIGINT/SIGTERM"));
+    int rc = kExitOk;
+    try {
+      rc = rt_.mode == Mode::kLockstep ? RunLockstep(max_ticks) : RunRealtime(max_ticks);
+    } catch (const std::exception& e) {
+      spdlog::error("simulation stopped at tick {}: {}", sim_.tick(), e.what());
+      rc = kExitFailure;
+    }
+    PrintSummary(rc);
+    return rc;
+  }
+
+ private:
+  static stork::dds::ParticipantOptions Options(const RuntimeConfig& rt) {
+    stork::dds::ParticipantOptions o;
+    o.mode = rt.mode;
+    o.qos_file = rt.qos_file;
+    return o;
+  }
+
+  static stork::dds::WatchdogLimits WatchLimits(const RuntimeConfig& rt) {
+    stork::dds::WatchdogLimits l;
+    l.max_age_ns = 2'000'000;
+    l.max_silence_ns = rt.mode == Mode::kLockstep ? static_cast<std::int64_t>(rt.command_timeout * 1e9)
+                                                  : 5'000'000;
+    l.max_tick_lag = rt.mode == Mode::kLockstep ? 0 : 1;
+    return l;
+  }
+
+  /// Lockstep needs a commander before tick 0 (else every tick would time out).
+  bool WaitForPeers() {
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<long>(rt_.startup_timeout * 1e3));
+    spdlog::info("lockstep: waiting for a JointCommand writer, a SensorData reader{}",
+                 rt_.wait_ground_truth_readers > 0
+                     ? fmt::format(" and {} GroundTruth reader(s)", rt_.wait_ground_truth_readers)
+                     : std::string());
+    while (!g_stop) {
+      const bool ok = node_.command.events().matched >= 1 && node_.sensor.events().matched >= 1 &&
+                      node_.truth.events().matched >= rt_.wait_ground_truth_readers;
+      if (ok) return true;
+      if (std::chrono::steady_clock::now() > until) {
+        spdlog::error("lockstep: no commander matched within {} s (command writers {}, sensor readers {}, "
+                      "ground-truth readers {})",
+                      rt_.startup_timeout, node_.command.events().matched, node_.sensor.events().matched,
+                      node_.truth.events().matched);
+        return false;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+
+  void Publish() {
+    stork::dds::ToMsg(sim_.Sense(), sensor_msg_);
+    stork::sim::ToMsg(sim_.Truth(), truth_msg_);
+    node_.sensor.Write(sensor_msg_);
+    node_.truth.Write(truth_msg_);
+  }
+
+  void PublishReport(const stork::sim::DisturbanceOutcome& outcome) {
+    stork::sim::ToMsg(outcome, report_msg_);
+    report_msg_.header().tick(sim_.tick());
+    report_msg_.header().stamp_ns(static_cast<std::int64_t>(sim_.time() * 1e9 + 0.5));
+    node_.report.Write(report_msg_);
+  }
+
+  /// Disturbance requests -> the core; reports ACCEPTED/REJECTED now, DONE when finished.
+  void ServiceDisturbances() {
+    while (node_.disturbance.Take(disturbance_msg_)) {
+      ++counters_.disturbances;
+      std::string error;
+      const auto request = stork::sim::FromMsg(disturbance_msg_, error, disturbance_rejections_);
+      stork::sim::DisturbanceOutcome outcome;
+      if (!request) {
+        outcome.id = disturbance_msg_.id();
+        outcome.state = stork::sim::DisturbanceState::kRejected;
+        outcome.message = error;
+      } else if (const auto* ball = std::get_if<stork::sim::BallSpec>(&*request)) {
+        outcome = sim_.StartBall(*ball);
+      } else {
+        outcome = sim_.StartPush(std::get<stork::sim::PushSpec>(*request));
+      }
+      if (outcome.state == stork::sim::DisturbanceState::kRejected) {
+        ++counters_.disturbance_rejects;
+        spdlog::warn("disturbance {} rejected: {}", outcome.id, outcome.message);
+      } else {
+        spdlog::info("disturbance {} accepted at t={:.3f} s", outcome.id, sim_.time());
+      }
+      PublishReport(outcome);
+    }
+  }
+
+  void FinishTick() {
+    if (auto done = sim_.TakeFinishedDisturbance()) {
+      spdlog::info("disturbance {} done: impulse {:.3f} N s, {}", done->id, done->impulse_norm,
+                   done->message);
+      PublishReport(*done);
+    }
+  }
+
+  void Apply(const stork::msg::JointCommand& cmd, std::uint64_t tick) {
+    const auto r = sim_.ApplyCommand(tick, cmd.torque().data(), cmd.torque().size());
+    if (!r.accepted()) {
+      spdlog::warn("tick {}: command for tick {} rejected: {}", sim_.tick(), cmd.header().tick(), r.message);
+    }
+  }
+
+  int RunLockstep(std::uint64_t max_ticks) {
+    const auto timeout = std::chrono::nanoseconds(static_cast<std::int64_t>(rt_.command_timeout * 1e9));
+    while (!g_stop && (max_ticks == 0 || sim_.tick() < max_ticks)) {
+      const std::uint64_t k = sim_.tick();
+      ServiceDisturbances();
+      Publish();
+      // Wait for the command of tick k, in slices so SIGTERM is noticed.
+      bool applied = false;
+      const auto until = std::chrono::steady_clock::now() + timeout;
+      while (!applied && !g_stop) {
+        const auto left = until - std::chrono::steady_clock::now();
+        if (left <= std::chrono::nanoseconds::zero()) break;
+        if (!node_.command.WaitTake(command_msg_, std::min<std::chrono::nanoseconds>(left, std::chrono::milliseconds(100)))) {
+          continue;
+        }
+        const std::uint64_t ct = command_msg_.header().tick();
+        command_watch_.OnSample(ct, command_msg_.header().sent_ns(), stork::dds::SteadyNowNs(), k);
+        if (ct < k) {
+          ++counters_.late_commands;
+          spdlog::warn("tick {}: discarded a late command for tick {}", k, ct);
+        } else if (ct > k) {
+          ++counters_.future_commands;
+          spdlog::warn("tick {}: discarded a command for future tick {}", k, ct);
+        } else {
+          Apply(command_msg_, k);
+          applied = true;
+        }
+      }
+      if (g_stop) break;
+      if (!applied) {
+        ++counters_.command_timeouts;
+        spdlog::error("tick {}: no JointCommand within {:.3f} s ({} timeouts so far){}", k,
+                      rt_.command_timeout, counters_.command_timeouts,
+                      rt_.strict ? "; strict: stopping" : "; damping fallback for this tick");
+        if (rt_.strict) return kExitFailure;
+        sim_.ApplyFallback();
+      }
+      sim_.Step();
+      FinishTick();
+    }
+    Publish();  // the final state, so readers see the last tick's truth
+    return kExitOk;
+  }
+
+  int RunRealtime(std::uint64_t max_ticks) {
+    const std::int64_t period_ns = static_cast<std::int64_t>(sim_.config().control_period * 1e9 + 0.5);
+    std::int64_t slot = stork::dds::SteadyNowNs();
+    bool have_hold = false;
+    std::uint64_t hold_tick = 0;
+    command_watch_.Arm(slot);
+    Publish();  // tick 0; each later tick is published right after its step
+    while (!g_stop && (max_ticks == 0 || sim_.tick() < max_ticks)) {
+      const std::uint64_t k = sim_.tick();
+      ServiceDisturbances();
+      // Newest command (zero-order hold); the core checks finiteness, size and age.
+      const int n = node_.command.TakeLatest(command_msg_);
+      const std::int64_t now = stork::dds::SteadyNowNs();
+      if (n > 0) {
+        command_watch_.OnSample(command_msg_.header().tick(), command_msg_.header().sent_ns(), now, k);
+        const auto r = sim_.ApplyCommand(command_msg_.header().tick(), command_msg_.torque().data(),
+                                         command_msg_.torque().size());
+        if (r.accepted()) {
+          hold_ = command_msg_;
+          hold_tick = command_msg_.header().tick();
+          have_hold = true;
+        } else {
+          spdlog::warn("tick {}: command for tick {} rejected: {}", k, command_msg_.header().tick(), r.message);
+        }
+      } else if (have_hold && k - hold_tick <= static_cast<std::uint64_t>(rt_.realtime_max_age_ticks)) {
+        ++counters_.held_ticks;
+        Apply(hold_, k);
+      } else {
+        ++counters_.missing_ticks;
+        command_watch_.CheckSilence(now);
+        sim_.ApplyFallback();
+      }
+      sim_.Step();
+      FinishTick();
+      Publish();
+      // Absolute-time sleep to the next 1 ms slot; resynchronise after a long stall.
+      slot += period_ns;
+      const std::int64_t after = stork::dds::SteadyNowNs();
+      if (after > slot) {
+        ++counters_.overruns;
+        if (after - slot > 10 * period_ns) slot = after;
+        continue;
+      }
+      timespec ts{};
+      ts.tv_sec = slot / 1'000'000'000LL;
+      ts.tv_nsec = slot % 1'000'000'000LL;
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR && !g_stop) {
+      }
+    }
+    return kExitOk;
+  }
+
+  void PrintSummary(int rc) {
+    const auto& truth = sim_.Truth();
+    const auto& c = counters_;
+    std::printf("stork-sim summary (%s)\n", stork::dds::ModeName(rt_.mode));
+    std::printf("  ticks                 %llu (%.3f s simulated)\n",
+                static_cast<unsigned long long>(sim_.tick()), sim_.time());
+    std::printf("  rejected commands     %u\n", truth.rejected_commands);
+    std::printf("  clipped commands      %u\n", truth.clipped_commands);
+    std::printf("  fallback ticks        %u\n", truth.fallback_ticks);
+    if (rt_.mode == Mode::kLockstep) {
+      std::printf("  command timeouts      %llu\n", static_cast<unsigned long long>(c.command_timeouts));
+      std::printf("  late/future commands  %llu/%llu\n", static_cast<unsigned long long>(c.late_commands),
+                  static_cast<unsigned long long>(c.future_commands));
+    } else {
+      std::printf("  missing/held ticks    %llu/%llu\n", static_cast<unsigned long long>(c.missing_ticks),
+                  static_cast<unsigned long long>(c.held_ticks));
+      std::printf("  overruns              %llu\n", static_cast<unsigned long long>(c.overruns));
+    }
+    std::printf("  disturbances          %llu (rejected %llu)\n",
+                static_cast<unsigned long long>(c.disturbances),
+                static_cast<unsigned long long>(c.disturbance_rejects));
+    std::printf("  command stream        %s\n", command_watch_.Summary().c_str());
+    const auto ce = node_.command.events();
+    std::printf("  DDS events            deadline missed %llu, liveliness lost %llu, samples lost %llu, "
+                "write failures %llu\n",
+                static_cast<unsigned long long>(ce.deadline_missed),
+                static_cast<unsigned long long>(ce.liveliness_lost),
+                static_cast<unsigned long long>(ce.samples_lost),
+                static_cast<unsigned long long>(node_.sensor.write_failures() + node_.truth.write_failures()));
+    std::printf("  verdict               %s\n", sim_.verdict().Describe().c_str());
+    std::printf("  exit                  %d\n", rc);
+    std::fflush(stdout);
+  }
+
+  RuntimeConfig rt_;
+  stork::sim::Simulator sim_;
+  SimNode node_;
+  stork::dds::StalenessWatchdog command_watch_;
+  ShellCounters counters_;
+  stork::dds::RejectionCounter disturbance_rejections_;
+  stork::msg::SensorData sensor_msg_;
+  stork::msg::GroundTruth truth_msg_;
+  stork::msg::JointCommand command_msg_;
+  stork::msg::JointCommand hold_;
+  stork::msg::Disturbance disturbance_msg_;
+  stork::msg::DisturbanceReport report_msg_;
+};
+
+int DoMain(int argc, char** argv) {
+  CLI::App app{"stork-sim: the Simbody simulator of the Stork biped, over DDS (docs/dds.md)"};
+  std::string config_path, runtime_path, mode = "lockstep", log_level = "info", log_file;
+  RuntimeConfig rt;
+  std::optional<double> duration, command_timeout;
+  std::optional<int> wait_truth;
+  bool strict = false;
+  app.add_option("--config", config_path,
+                 "simulator config (default: deploy/config/sim.yaml next to the executable's tree, "
+                 "else in the source tree)");
+  app.add_option("--runtime-config", runtime_path,
+                 "process settings YAML: command_timeout, strict, startup_timeout, "
+                 "wait_ground_truth_readers, realtime_max_age_ticks, qos_file");
+  app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--command-timeout", command_timeout, "lockstep: seconds to wait for a tick's command")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("--strict", strict, "lockstep: a missing command ends the run with exit code 1");
+  app.add_option("--wait-ground-truth-readers", wait_truth,
+                 "lockstep: wait for this many GroundTruth readers before tick 0")
+      ->check(CLI::Range(0, 64));
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_option("--log-file", log_file, "also log to this file");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+
+  stork::log::Init("stork-sim", log_level, log_file);
+  stork::sim::SimConfig config;
+  try {
+    if (!runtime_path.empty()) LoadRuntimeConfig(runtime_path, rt);
+    rt.mode = stork::dds::ParseMode(mode);
+    if (duration) rt.duration = *duration;
+    if (command_timeout) rt.command_timeout = *command_timeout;
+    if (strict) rt.strict = true;
+    if (wait_truth) rt.wait_ground_truth_readers = *wait_truth;
+    if (config_path.empty()) config_path = DefaultSimConfigPath();
+    if (config_path.empty()) {
+      spdlog::warn("no deploy/config/sim.yaml found; using built-in defaults with {}", STORK_URDF);
+      config = stork::sim::DefaultSimConfig(STORK_URDF);
+    } else {
+      config = stork::sim::LoadSimConfig(config_path);
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitUsage;
+  }
+  // Realtime commands are computed from the previous tick's sensors: allow a few ticks of age
+  // (the core's default of 0 is the lockstep rule).
+  if (rt.mode == Mode::kRealtime && config.command.max_age_ticks < rt.realtime_max_age_ticks) {
+    config.command.max_age_ticks = rt.realtime_max_age_ticks;
+  }
+  spdlog::info("config {}", config.source);
+
+  signal(SIGINT, OnSignal);
+  signal(SIGTERM, OnSignal);
+  try {
+    SimProcess process(config, rt);
+    return process.Run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return DoMain(argc, argv); }
