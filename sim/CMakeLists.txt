@@ -8,6 +8,24 @@ target_link_libraries(stork_simbody_model
   PRIVATE urdfdom::urdfdom_model stork_warnings)
 # ---- end stork_simbody_model ----------------------------------------------------------------
 
+# ---- stork_sim_core (owner: simulator developer) --------------------------------------------
+# The simulator core: no middleware. stork-sim's main (sim/main.cc) wires it to DDS.
+add_library(stork_sim_core STATIC
+  sim_config.cc
+  contact_forces.cc
+  integrator.cc
+  survival.cc
+  simulator.cc)
+target_include_directories(stork_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(stork_sim_core
+  PUBLIC stork_simbody_model ${Simbody_LIBRARIES} stork_types stork_config Eigen3::Eigen
+  PRIVATE urdfdom::urdfdom_model stork_warnings)
+# Debian's Simbody is built without NDEBUG, and SimTKcommon's StateImpl.h changes the layout of
+# CacheEntryInfo under NDEBUG; inline copies compiled with -DNDEBUG (CMake Release) crash inside
+# realizeTopology(). Everything that includes <Simbody.h> must be compiled without NDEBUG.
+target_compile_options(stork_sim_core PUBLIC -UNDEBUG)
+# ---- end stork_sim_core ---------------------------------------------------------------------
+
 # ---- stork-sim process (owner: DDS developer) -----------------------------------------------
 # The thin DDS shell around stork_sim_core: sim/main.cc and the IDL <-> core conversions.
 if(TARGET stork_sim_core)
