@@ -19,6 +19,7 @@ namespace stork::qp {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMaxProximalRho = 1e-2;  // relative to max(1e-3, max_j H_jj)
 
 }  // namespace
 
@@ -55,6 +56,7 @@ DenseQp::DenseQp(int n, int n_eq, int n_ineq, const DenseQpSettings& settings)
   act_ = Eigen::VectorXd::Zero(n_con_);
   is_eq_.assign(n_con_, 0);
   position_.assign(n_con_, -1);
+  skip_.assign(n_con_, 0);
   Q_ = Eigen::MatrixXd::Zero(n_, n_);
   R_ = Eigen::MatrixXd::Zero(n_, n_);
   active_.assign(n_, -1);
@@ -126,6 +128,7 @@ Status DenseQp::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
     if (!settings_.allow_proximal) return hessian_status_ = Status::kNotConvex;
     double max_diag = 1e-3;
     for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
+    rho_scale_ = max_diag;
     rho_ = settings_.proximal_rho * max_diag;
     // H + rho I fails only if H has an eigenvalue below -rho: not convex (to that tolerance).
     if (!Factorise(rho_)) return hessian_status_ = Status::kNotConvex;
@@ -256,6 +259,17 @@ const DenseQpResult& DenseQp::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
       g_eff_ = g - rho_ * x_prev_;
       const Inner r = SolveSubproblem(g_eff_);
       result_.proximal_iterations = it + 1;
+      if (r == Inner::kInfeasible && rho_ < kMaxProximalRho * rho_scale_) {
+        // A small rho makes H + rho I badly conditioned; an infeasibility found then may be
+        // rounding. Retry with a 10x larger rho (the feasible set does not depend on rho).
+        rho_ *= 10.0;
+        shift_ = rho_;
+        Factorise(rho_);
+        for (int j = 0; j < n_; ++j) vnorm_(n_rows_ + j) = Linv_.col(j).norm();
+        TransformConstraints();
+        warm_count_ = 0;
+        continue;
+      }
       if (r != Inner::kOptimal) {
         status = r == Inner::kInfeasible ? Status::kInfeasible : Status::kIterationLimit;
         break;
@@ -398,6 +412,7 @@ DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
   y0_ = -f_;
   for (int p = 0; p < k_; ++p) position_[active_[p]] = -1;
   k_ = 0;
+  std::fill(skip_.begin(), skip_.end(), 0);
   const double dep = settings_.dependency_tolerance;
 
   // Equalities first, then the previous active set; dependent normals are skipped here and
@@ -441,7 +456,7 @@ DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
     int best_side = 1;
     double best_score = 0.0;
     for (int i = 0; i < n_con_; ++i) {
-      if (position_[i] >= 0) continue;
+      if (position_[i] >= 0 || skip_[i]) continue;
       const double a = act_(i);
       const double viol_lo = lo_(i) - a;
       const double viol_hi = a - hi_(i);
@@ -508,7 +523,17 @@ DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
       }
       const bool dependent = zn <= dep * vnorm_(p_idx);
       const double t2 = dependent ? kInf : -s_p / (zn * zn);
-      if (t1 == kInf && t2 == kInf) return Inner::kInfeasible;
+      if (t1 == kInf && t2 == kInf) {
+        // p's normal is a combination of active normals that no inequality can give way to:
+        // a Farkas certificate with margin -s_p. Trust it only above rounding level; otherwise
+        // p is a dependent constraint violated by rounding: leave it out of this solve.
+        const double beta = side > 0 ? lo_(p_idx) : hi_(p_idx);
+        if (-s_p > settings_.infeasibility_tolerance * (1.0 + std::abs(beta))) {
+          return Inner::kInfeasible;
+        }
+        skip_[p_idx] = 1;
+        break;
+      }
       const double t = std::min(t1, t2);
       if (!dependent) {
         y_.noalias() += t * z_;

@@ -33,6 +33,10 @@ struct DenseQpSettings {
   /// A new constraint normal whose component orthogonal to the active normals (in the metric of
   /// H) is below dependency_tolerance times its norm is treated as linearly dependent.
   double dependency_tolerance = 1e-12;
+  /// A violated constraint that depends linearly on active ones (so no step can fix it) proves
+  /// infeasibility only if violated by more than infeasibility_tolerance * (1 + |bound|);
+  /// below that it is rounding (e.g. rank-deficient equalities) and is ignored for the solve.
+  double infeasibility_tolerance = 1e-9;
   /// Active-set changes allowed per solve (per proximal subproblem); 0 picks
   /// 10 * (n + n_eq + n_ineq) + 100.
   int max_iterations = 0;
@@ -44,8 +48,10 @@ struct DenseQpSettings {
   bool allow_proximal = true;
   /// H counts as positive definite when min_j L_jj^2 >= pd_threshold * max_j H_jj.
   double pd_threshold = 1e-9;
-  /// Proximal weight relative to max(1e-3, max_j H_jj).
-  double proximal_rho = 1e-6;
+  /// Proximal weight relative to max(1e-3, max_j H_jj). Smaller converges in fewer outer
+  /// iterations but conditions H + rho I worse; an infeasibility found with a small rho is
+  /// re-checked with rho 10x larger (up to 1e-2), as it may be rounding.
+  double proximal_rho = 1e-5;
   /// Stop the proximal iterations when rho * |x_{k+1} - x_k|_inf (= the dual residual of the
   /// original problem) is below proximal_tolerance * (1 + |g|_inf).
   double proximal_tolerance = 1e-12;
@@ -163,6 +169,7 @@ class DenseQp {
   bool proximal_ = false;
   double shift_ = 0.0;  // factor is of H + shift_ I
   double rho_ = 0.0;
+  double rho_scale_ = 1.0;
 
   Eigen::MatrixXd H_;     // n x n copy (lower triangle used)
   Eigen::MatrixXd L_;     // Cholesky factor of H + shift I
@@ -175,6 +182,7 @@ class DenseQp {
   Eigen::VectorXd lo_, hi_, tol_, act_;
   std::vector<char> is_eq_;
   std::vector<int> position_;  // position in the active set or -1
+  std::vector<char> skip_;     // dependent constraints violated only by rounding
   bool has_bounds_ = false;
 
   // Active set: thin QR of the side-signed transformed normals, V_W = Q R.
