@@ -11,9 +11,17 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 #include "sim/simulator.h"
 
 namespace {
+
+double ThreadCpuUs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+}
 
 double Percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
@@ -40,11 +48,13 @@ int DoMain(int argc, char** argv) {
   const stork::sim::SimConfig cfg = stork::sim::LoadSimConfig(config_path);
   stork::sim::Simulator sim(cfg);
   const int ticks = static_cast<int>(seconds / cfg.control_period);
-  std::vector<double> us;
+  std::vector<double> us, cpu_us;
   us.reserve(static_cast<std::size_t>(ticks));
+  cpu_us.reserve(static_cast<std::size_t>(ticks));
   const Eigen::Vector3d com0 = sim.Truth().com_position;
   double max_drift = 0.0;
   for (int k = 0; k < ticks; ++k) {
+    const double c0 = ThreadCpuUs();
     const auto t0 = std::chrono::steady_clock::now();
     const stork::SensorSample& s = sim.Sense();
     const stork::JointVector tau =
@@ -53,11 +63,15 @@ int DoMain(int argc, char** argv) {
     sim.Step();
     const auto t1 = std::chrono::steady_clock::now();
     us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    cpu_us.push_back(ThreadCpuUs() - c0);
     max_drift = std::max(max_drift, (sim.Truth().com_position - com0).norm());
   }
   const double p50 = Percentile(us, 0.5), p99 = Percentile(us, 0.99);
+  // Thread CPU time per tick: the same cost without the preemption a loaded machine adds.
+  const double cpu50 = Percentile(cpu_us, 0.5), cpu99 = Percentile(cpu_us, 0.99);
   const auto& gt = sim.Truth();
-  std::printf("sim_step_us_p50 %.1f\nsim_step_us_p99 %.1f\n", p50, p99);
+  std::printf("sim_step_us_p50 %.1f\nsim_step_us_p99 %.1f\nsim_step_cpu_us_p50 %.1f\n"
+              "sim_step_cpu_us_p99 %.1f\n", p50, p99, cpu50, cpu99);
   std::printf("# %d ticks, integrator %s, %d x %d sole spheres; CoM height %.4f m, max CoM drift "
               "%.2f mm, foot normal forces %.1f / %.1f N, alive %d\n",
               ticks, cfg.integrator.method.c_str(), cfg.ground_contact.points_x,
@@ -65,7 +79,8 @@ int DoMain(int argc, char** argv) {
               gt.foot_normal_force[0], gt.foot_normal_force[1], gt.alive ? 1 : 0);
   if (!json.empty()) {
     std::ofstream out(json);
-    out << "{\"sim_step_us_p50\": " << p50 << ", \"sim_step_us_p99\": " << p99 << "}\n";
+    out << "{\"sim_step_us_p50\": " << p50 << ", \"sim_step_us_p99\": " << p99
+        << ", \"sim_step_cpu_us_p50\": " << cpu50 << ", \"sim_step_cpu_us_p99\": " << cpu99 << "}\n";
     if (!out) {
       std::fprintf(stderr, "bench_sim: cannot write %s\n", json.c_str());
       return 1;

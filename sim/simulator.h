@@ -163,7 +163,9 @@ class Simulator {
 
   /// Joint torques for the current tick [N m], message order. Rejected commands (see
   /// CommandStatus) are counted, never integrated, and the tick falls back to joint damping.
-  /// Accepted torques are clipped to the URDF effort limits (counted). Allocation-free.
+  /// Accepted torques are clipped to the URDF effort limits (counted). One command per tick: a
+  /// second one for the same tick is rejected (kRejectedDuplicate), the first stays.
+  /// Allocation-free (a test checks it).
   CommandResult ApplyCommand(std::uint64_t tick, const double* torque, std::size_t n);
   CommandResult ApplyCommand(const TorqueCommand& command);
   /// No command arrived for this tick: joint damping -fallback_damping * qd (counted).
@@ -171,7 +173,8 @@ class Simulator {
 
   /// Integrates one control period with the torques applied for this tick (the fallback if none
   /// was), updates sensors, ground truth, evaluation and disturbances; tick() advances by one.
-  /// Throws std::runtime_error if the integrator fails (the state is then left unchanged).
+  /// Throws std::runtime_error if the integrator fails or the state becomes non-finite; the
+  /// simulator must then be Reset(). Commands never carry NaN into the integration.
   void Step();
 
   std::uint64_t tick() const;
