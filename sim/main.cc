@@ -144,7 +144,7 @@ class SimProcess {
 
   static stork::dds::WatchdogLimits WatchLimits(const RuntimeConfig& rt) {
     stork::dds::WatchdogLimits l;
-    l.max_age_ns = 2'000'000;
+    l.max_age_ns = rt.mode == Mode::kLockstep ? 20'000'000 : 2'000'000;  // lockstep: only wall-clock slowness
     l.max_silence_ns = rt.mode == Mode::kLockstep ? static_cast<std::int64_t>(rt.command_timeout * 1e9)
                                                   : 5'000'000;
     l.max_tick_lag = rt.mode == Mode::kLockstep ? 0 : 1;
@@ -380,6 +380,7 @@ int DoMain(int argc, char** argv) {
   RuntimeConfig rt;
   std::optional<double> duration, command_timeout;
   std::optional<int> wait_truth;
+  std::optional<double> startup_timeout;
   bool strict = false;
   app.add_option("--config", config_path,
                  "simulator config (default: deploy/config/sim.yaml next to the executable's tree, "
@@ -396,6 +397,9 @@ int DoMain(int argc, char** argv) {
   app.add_option("--wait-ground-truth-readers", wait_truth,
                  "lockstep: wait for this many GroundTruth readers before tick 0")
       ->check(CLI::Range(0, 64));
+  app.add_option("--startup-timeout", startup_timeout,
+                 "lockstep: seconds to wait for a commander (and GroundTruth readers) before tick 0")
+      ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
@@ -415,6 +419,7 @@ int DoMain(int argc, char** argv) {
     if (command_timeout) rt.command_timeout = *command_timeout;
     if (strict) rt.strict = true;
     if (wait_truth) rt.wait_ground_truth_readers = *wait_truth;
+    if (startup_timeout) rt.startup_timeout = *startup_timeout;
     if (config_path.empty()) config_path = DefaultSimConfigPath();
     if (config_path.empty()) {
       spdlog::warn("no deploy/config/sim.yaml found; using built-in defaults with {}", STORK_URDF);

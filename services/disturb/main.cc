@@ -115,6 +115,10 @@ int DoMain(int argc, char** argv) {
   p->add_option("--point", push.point, "application point X,Y,Z in the body frame [m] (default 0,0,0)");
   AddCommon(p, common);
 
+  if (argc >= 2 && argv[1][0] != '-' && std::string(argv[1]) != "ball" && std::string(argv[1]) != "push") {
+    std::fprintf(stderr, "stork-disturb: unknown subcommand '%s' (expected ball or push; see --help)\n", argv[1]);
+    return kExitUsage;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,53 @@
+#pragma once
+// Child processes for system tests: started by path with fork/exec, output to files, stopped by
+// PID (SIGTERM, then SIGKILL after a grace period), always reaped.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace stork::test {
+
+class ChildProcess {
+ public:
+  /// Starts `path args...` with `env` added to this process's environment; stdout and stderr go
+  /// to `log_prefix`.out / .err. Throws std::runtime_error if fork fails.
+  ChildProcess(const std::string& path, const std::vector<std::string>& args,
+               const std::map<std::string, std::string>& env, const std::string& log_prefix);
+  /// Stops the process if still running (Stop with a 3 s grace period).
+  ~ChildProcess();
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  bool running();
+  /// Waits up to `timeout` for the process to exit; its exit code (128 + signal if killed), or
+  /// nullopt if still running.
+  std::optional<int> WaitExit(std::chrono::milliseconds timeout);
+  /// SIGTERM, then SIGKILL after `grace`; returns the exit code. Cleans shared-memory leftovers
+  /// (fastdds shm clean) if SIGKILL was needed.
+  int Stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+
+  std::string Stdout() const;
+  std::string Stderr() const;
+
+ private:
+  bool Reap(int options);
+
+  pid_t pid_ = -1;
+  std::optional<int> exit_code_;
+  std::string out_path_, err_path_;
+};
+
+/// A DDS domain id for this test process: 20 + 2 * (pid % 100) + offset (offset 0 or 1), so
+/// parallel test processes (ctest -j) do not see each other.
+int TestDomainId(int offset);
+
+/// Directory for this test's process logs (created).
+std::string TestLogDir();
+
+}  // namespace stork::test
