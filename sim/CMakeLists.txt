@@ -6,6 +6,11 @@ target_include_directories(stork_simbody_model SYSTEM PUBLIC ${Simbody_INCLUDE_D
 target_link_libraries(stork_simbody_model
   PUBLIC ${Simbody_LIBRARIES} Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model stork_warnings)
+# Debian's Simbody is built without NDEBUG, and SimTKcommon's StateImpl.h changes the layout of
+# CacheEntryInfo under NDEBUG; inline copies compiled with -DNDEBUG (CMake Release) crash inside
+# realizeTopology(). Everything that includes <Simbody.h> must be compiled without NDEBUG, so the
+# option is PUBLIC here, on the one library every Simbody user links.
+target_compile_options(stork_simbody_model PUBLIC -UNDEBUG)
 # ---- end stork_simbody_model ----------------------------------------------------------------
 
 # ---- stork_sim_core (owner: simulator developer) --------------------------------------------
@@ -20,10 +25,7 @@ target_include_directories(stork_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stork_sim_core
   PUBLIC stork_simbody_model ${Simbody_LIBRARIES} stork_types stork_config Eigen3::Eigen
   PRIVATE urdfdom::urdfdom_model stork_warnings)
-# Debian's Simbody is built without NDEBUG, and SimTKcommon's StateImpl.h changes the layout of
-# CacheEntryInfo under NDEBUG; inline copies compiled with -DNDEBUG (CMake Release) crash inside
-# realizeTopology(). Everything that includes <Simbody.h> must be compiled without NDEBUG.
-target_compile_options(stork_sim_core PUBLIC -UNDEBUG)
+# -UNDEBUG comes PUBLIC from stork_simbody_model (see there).
 # ---- end stork_sim_core ---------------------------------------------------------------------
 
 # ---- stork-sim process (owner: DDS developer) -----------------------------------------------
