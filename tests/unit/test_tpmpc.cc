@@ -3,6 +3,8 @@
 // fallbacks and allocation-free planning.
 
 #include <cmath>
+#include <fstream>
+#include <string>
 #include <limits>
 #include <random>
 #include <vector>
@@ -12,7 +14,13 @@
 #include <catch2/catch.hpp>
 
 #include "alloc_counter.h"
+#include "config/config.h"
+#include "dynamics/dynamics.h"
 #include "hold_reference.h"
+#include "model/model.h"
+#include "particle_state.h"
+#include "planner_config.h"
+#include "swing_planner.h"
 #include "tpmpc.h"
 
 using Eigen::MatrixXd;
@@ -589,4 +597,194 @@ TEST_CASE("Hold reference: offset mode mirrors for a right stance", "[unit]") {
     const Vector3d expected = s.x.p_st + Vector3d(0.01, -side * 0.2, 0.1);
     CHECK((reference.reference().p_sw - expected).norm() < 1e-12);
   }
+}
+
+// ---- The robot side: model parameters, particle state, config, the service core -------------
+
+namespace {
+
+stork::dyn::Model LoadStork() {
+  return stork::dyn::LoadUrdfModel(
+      STORK_URDF, std::vector<std::string>(stork::kJointNames.begin(), stork::kJointNames.end()));
+}
+
+stork::FloatingBaseState RandomRobotState(std::mt19937& rng) {
+  std::uniform_real_distribution<double> d(-0.4, 0.4);
+  stork::FloatingBaseState s;
+  s.base_position = Vector3d(d(rng), d(rng), 0.7 + d(rng));
+  s.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(d(rng), Vector3d::UnitZ()) *
+                                          Eigen::AngleAxisd(d(rng), Vector3d::UnitY()) *
+                                          Eigen::AngleAxisd(d(rng), Vector3d::UnitX()));
+  s.base_linear_velocity = RandomVector(rng, 0.5);
+  s.base_angular_velocity = RandomVector(rng, 1.0);
+  for (int j = 0; j < stork::kNumJoints; ++j) {
+    s.joint_position(j) = d(rng);
+    s.joint_velocity(j) = 2.0 * d(rng);
+  }
+  return s;
+}
+
+// The state advanced by h along its velocity (base rotation by w_WT in W).
+stork::FloatingBaseState Advance(const stork::FloatingBaseState& s, double h) {
+  stork::FloatingBaseState out = s;
+  out.base_position += h * s.base_linear_velocity;
+  const Vector3d w = s.base_angular_velocity * h;
+  const Eigen::Quaterniond dq(w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized())
+                                           : Eigen::AngleAxisd::Identity());
+  out.base_orientation = (dq * s.base_orientation).normalized();
+  out.joint_position += h * s.joint_velocity;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Planner: model parameters from the URDF", "[unit]") {
+  const stork::dyn::Model model = LoadStork();
+  for (Foot stance : {Foot::kLeft, Foot::kRight}) {
+    TpmpcParams p;
+    p.stance = stance;
+    stork::planner::ModelParamsFromUrdf(model, p);
+    CHECK(p.torso_mass == Approx(22.0));
+    CHECK(p.stance_leg_mass == Approx(11.5));
+    CHECK(p.swing_leg_mass == Approx(11.5));
+    CHECK(p.torso_mass + p.stance_leg_mass + p.swing_leg_mass == Approx(model.TotalMass()));
+    // Torso CoM (0.02, 0, 0.18) in T, hip pitch axes at (0, +-0.1, -0.05).
+    CHECK((p.hip_offset - Vector3d(-0.02, 0.10, 0.23)).norm() < 1e-12);
+    // The shipped defaults are the URDF's.
+    const TpmpcParams defaults;
+    CHECK(defaults.torso_mass == Approx(p.torso_mass));
+    CHECK((defaults.hip_offset - p.hip_offset).norm() < 1e-12);
+  }
+}
+
+TEST_CASE("Planner: particle state from the robot state", "[unit]") {
+  const stork::dyn::Model model = LoadStork();
+  stork::dyn::Data data(model);
+  std::mt19937 rng(5);
+  for (Foot stance : {Foot::kLeft, Foot::kRight}) {
+    stork::planner::ParticleKinematics kin(model, stance);
+    const int swing_frame = model.FrameIndex(stork::kFootLinkNames[stance == Foot::kLeft ? 1 : 0]);
+    const int stance_frame = model.FrameIndex(stork::kFootLinkNames[stance == Foot::kLeft ? 0 : 1]);
+    for (int trial = 0; trial < 10; ++trial) {
+      const stork::FloatingBaseState s = RandomRobotState(rng);
+      const ParticleState x = kin.Compute(s);
+      // Positions against the model's forward kinematics.
+      Eigen::VectorXd q(model.nq);
+      q << s.base_position, s.base_orientation.w(), s.base_orientation.x(), s.base_orientation.y(),
+          s.base_orientation.z(), s.joint_position;
+      stork::dyn::ForwardKinematics(model, data, q);
+      CHECK((x.p_sw - stork::dyn::FramePose(model, data, swing_frame).translation()).norm() < 1e-12);
+      CHECK((x.p_st - stork::dyn::FramePose(model, data, stance_frame).translation()).norm() < 1e-12);
+      CHECK((x.p_b - (s.base_position + s.base_orientation * Vector3d(0.02, 0, 0.18))).norm() <
+            1e-12);
+      // Velocities against central differences of the positions.
+      constexpr double h = 1e-6;
+      const ParticleState xp = kin.Compute(Advance(s, h));
+      const ParticleState xm = kin.Compute(Advance(s, -h));
+      CHECK((x.v_b - (xp.p_b - xm.p_b) / (2 * h)).norm() < 1e-6);
+      CHECK((x.v_sw - (xp.p_sw - xm.p_sw) / (2 * h)).norm() < 1e-6);
+    }
+  }
+}
+
+TEST_CASE("Planner: the three-particle CoM is close to the robot's", "[unit]") {
+  // Standing straight (zero joints): (4)-(5) put each leg's mass midway between the hip pitch
+  // axis and the ankle; the real legs' CoM is 13 mm higher, so the model is ~7 mm low (the
+  // com_offset of the service removes this).
+  const stork::dyn::Model model = LoadStork();
+  stork::dyn::Data data(model);
+  TpmpcParams p;
+  TpmpcPlanner planner(p);
+  stork::planner::ParticleKinematics kin(model, Foot::kLeft);
+  stork::FloatingBaseState s;
+  s.base_position = Vector3d(0, 0, 0.70);
+  const ParticleState x = kin.Compute(s);
+  Eigen::VectorXd q = model.NeutralConfiguration();
+  q.head<3>() = s.base_position;
+  stork::dyn::ForwardKinematics(model, data, q);
+  stork::dyn::CompositeRigidBody(model, data);
+  const Vector3d model_com = planner.C() * x.x() + planner.D(x.p_st);
+  CHECK((model_com - data.p_WCm).head<2>().norm() < 5e-3);
+  CHECK(std::abs(model_com.z() - data.p_WCm.z()) < 1.5e-2);
+}
+
+TEST_CASE("Planner: deploy/config/planner.yaml loads, holds the documented defaults", "[unit]") {
+  const auto cfg = stork::planner::LoadPlannerConfig(STORK_SOURCE_DIR "/deploy/config/planner.yaml");
+  const TpmpcParams d;
+  CHECK(cfg.tpmpc.horizon == d.horizon);
+  CHECK(cfg.tpmpc.dt == d.dt);
+  CHECK(cfg.tpmpc.leg_length_max == d.leg_length_max);
+  CHECK(cfg.tpmpc.weights.Q == d.weights.Q);
+  CHECK(cfg.tpmpc.weights.T == d.weights.T);
+  CHECK(cfg.tpmpc.weights.S_position == d.weights.S_position);
+  CHECK(cfg.tpmpc.weights.S_velocity == d.weights.S_velocity);
+  CHECK(cfg.tpmpc.weights.W_position == d.weights.W_position);
+  CHECK(cfg.tpmpc.weights.W_velocity == d.weights.W_velocity);
+  CHECK(cfg.tpmpc.weights.R_torso == d.weights.R_torso);
+  CHECK(cfg.tpmpc.weights.R_swing == d.weights.R_swing);
+  const HoldReferenceParams h;
+  CHECK(cfg.reference.com_height == h.com_height);
+  CHECK(cfg.reference.settle_time == h.settle_time);
+  CHECK(cfg.tpmpc.stance == Foot::kLeft);
+  CHECK(std::ifstream(cfg.urdf).good());
+
+  CHECK_THROWS_AS(stork::planner::LoadPlannerConfigString("tpmpc: {horizn: 3}\n", "t.yaml", "."),
+                  stork::config::ConfigError);
+  CHECK_THROWS_AS(stork::planner::LoadPlannerConfigString("tpmpc: {horizon: 65}\n", "t.yaml", "."),
+                  stork::config::ConfigError);
+  CHECK_THROWS_AS(
+      stork::planner::LoadPlannerConfigString("tpmpc: {weights: {R_torso: [0, 1, 1]}}\n", "t.yaml", "."),
+      stork::config::ConfigError);
+  CHECK_THROWS_AS(stork::planner::LoadPlannerConfigString("stance_foot: middle\n", "t.yaml", "."),
+                  stork::config::ConfigError);
+}
+
+TEST_CASE("Planner service core: hold plan before the hold, TP-MPC in it, no allocation",
+          "[unit]") {
+  stork::planner::PlannerConfig cfg;
+  cfg.urdf = STORK_URDF;
+  stork::planner::SwingPlanner planner(cfg);
+  // Standing on the left foot with the right leg bent: knee flexed, foot lifted.
+  stork::planner::PlannerInput in;
+  in.state.base_position = Vector3d(0, 0, 0.68);
+  in.state.joint_position(8) = 1.0;   // right knee
+  in.state.joint_position(7) = -0.5;  // right hip pitch
+  in.state.joint_position(9) = -0.5;  // right ankle pitch
+  in.foot_contact = {true, true};
+  stork::dyn::Model model = LoadStork();
+  stork::dyn::Data data(model);
+  Eigen::VectorXd q = model.NeutralConfiguration();
+  q.head<3>() = in.state.base_position;
+  q.tail<10>() = in.state.joint_position;
+  stork::dyn::ForwardKinematics(model, data, q);
+  stork::dyn::CompositeRigidBody(model, data);
+  in.com_position = data.p_WCm;
+
+  const SwingPlanResult& r0 = planner.Step(in);
+  CHECK(planner.phase() == StancePhase::kDoubleSupport);
+  CHECK(r0.status == Status::kOptimal);
+  CHECK(r0.iterations == 0);
+  for (int k = 0; k < r0.horizon; ++k) {
+    CHECK((r0.swing_position.col(k) - planner.particles().p_sw).norm() == 0.0);
+    CHECK(r0.swing_velocity.col(k).norm() == 0.0);
+  }
+  in.foot_contact = {true, false};
+  stork::test::AllocationCounter counter;
+  for (int i = 0; i < 200; ++i) planner.Step(in);
+  CHECK(planner.phase() == StancePhase::kHold);
+  in.state.base_linear_velocity = Vector3d(-0.3, 0.0, 0.0);
+  const SwingPlanResult& r1 = planner.Step(in);
+  const Status status_1 = r1.status;
+  const bool shifted_1 = r1.shifted;
+  // With the CoM offset, the predicted CoM at the first entry is close to the measured one.
+  const double com_error_1 = (r1.com_position.col(0) - in.com_position).norm();
+  in.state.joint_velocity(0) = std::numeric_limits<double>::quiet_NaN();
+  const SwingPlanResult& r2 = planner.Step(in);  // the same object as r1, updated
+  CHECK(counter.count() == 0);
+  CHECK(status_1 == Status::kOptimal);
+  CHECK_FALSE(shifted_1);
+  CHECK(com_error_1 < 0.02);
+  CHECK(r2.status == Status::kInvalidInput);
+  CHECK(r2.shifted);
+  CHECK(r2.swing_position.allFinite());
 }
