@@ -48,6 +48,25 @@ fdds::DataWriterQos WriterQosFor(const Channel& c) {
   }
   qos.resource_limits().allocated_samples = 64;
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // Deadline and liveliness as offered by the recorded writer: readers that request them match.
+  auto ns_to_duration = [](const std::string& text) {
+    const long long ns = std::stoll(text);
+    return eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1000000000),
+                                          static_cast<std::uint32_t>(ns % 1000000000));
+  };
+  if (const std::string d = Meta(c, "deadline_ns", ""); !d.empty()) {
+    qos.deadline().period = ns_to_duration(d);
+  }
+  const std::string liveliness = Meta(c, "liveliness", "automatic");
+  qos.liveliness().kind = liveliness == "manual_by_topic" ? fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS
+                          : liveliness == "manual_by_participant"
+                              ? fdds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS
+                              : fdds::AUTOMATIC_LIVELINESS_QOS;
+  if (const std::string l = Meta(c, "liveliness_lease_ns", ""); !l.empty()) {
+    const long long ns = std::stoll(l);
+    qos.liveliness().lease_duration = ns_to_duration(l);
+    qos.liveliness().announcement_period = ns_to_duration(std::to_string(ns / 4));
+  }
   qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
   return qos;
 }
@@ -182,6 +201,9 @@ int RunPlay(const PlayOptions& options, const std::atomic<bool>& stop) {
       std::printf("play stopped\n");
       return 0;
     }
+    spdlog::error("play: {}", e.what());
+    return 1;
+  } catch (const std::exception& e) {  // e.g. a malformed number in the channel metadata
     spdlog::error("play: {}", e.what());
     return 1;
   }

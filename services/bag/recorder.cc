@@ -47,7 +47,20 @@ struct Discovered {
   fdds::ReliabilityQosPolicyKind reliability = fdds::BEST_EFFORT_RELIABILITY_QOS;
   fdds::DurabilityQosPolicyKind durability = fdds::VOLATILE_DURABILITY_QOS;
   std::int64_t deadline_ns = -1;  // -1: infinite
+  fdds::LivelinessQosPolicyKind liveliness = fdds::AUTOMATIC_LIVELINESS_QOS;
+  std::int64_t liveliness_lease_ns = -1;  // -1: infinite
 };
+
+const char* LivelinessName(fdds::LivelinessQosPolicyKind k) {
+  switch (k) {
+    case fdds::MANUAL_BY_PARTICIPANT_LIVELINESS_QOS:
+      return "manual_by_participant";
+    case fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS:
+      return "manual_by_topic";
+    default:
+      return "automatic";
+  }
+}
 
 const char* ReliabilityName(fdds::ReliabilityQosPolicyKind k) {
   return k == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort";
@@ -176,6 +189,9 @@ class DiscoveryListener : public fdds::DomainParticipantListener {
     d.durability = info.info.m_qos.m_durability.kind;
     const auto& period = info.info.m_qos.m_deadline.period;
     if (period != eprosima::fastrtps::c_TimeInfinite) d.deadline_ns = period.to_ns();
+    d.liveliness = info.info.m_qos.m_liveliness.kind;
+    const auto& lease = info.info.m_qos.m_liveliness.lease_duration;
+    if (lease != eprosima::fastrtps::c_TimeInfinite) d.liveliness_lease_ns = lease.to_ns();
     std::lock_guard<std::mutex> lock(mutex_);
     found_.push_back(std::move(d));
   }
@@ -310,8 +326,12 @@ class Recorder {
                       {"reliability", ReliabilityName(d.reliability)},
                       {"durability", DurabilityName(d.durability)},
                       {"history", "unknown (not announced by DDS discovery)"},
-                      {"topic_kind", d.keyed ? "with_key" : "no_key"}};
+                      {"topic_kind", d.keyed ? "with_key" : "no_key"},
+                      {"liveliness", LivelinessName(d.liveliness)}};
     if (d.deadline_ns >= 0) meta["deadline_ns"] = std::to_string(d.deadline_ns);
+    if (d.liveliness_lease_ns >= 0) {
+      meta["liveliness_lease_ns"] = std::to_string(d.liveliness_lease_ns);
+    }
     const std::uint16_t channel = writer_->AddChannel(d.topic, "cdr", schema, meta);
 
     // The reader matches the writer's reliability and (up to transient-local) durability and

@@ -353,7 +353,7 @@ TEST_CASE("stork-bag play: typed subscribers receive byte-identical samples", "[
   CHECK(window <= 110);
 }
 
-TEST_CASE("stork-bag command line: --help, and bad input exits 2", "[system]") {
+TEST_CASE("stork-bag command line: --help; bad input exits 2", "[system]") {
   const fs::path dir = TempDir();
   const std::string bag = kBin + "/stork-bag";
   CHECK(Run({bag, "--help"}, kDomainRecord, dir / "h.log") == 0);

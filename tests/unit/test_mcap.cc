@@ -401,7 +401,7 @@ TEST_CASE("CDR walker decodes what the generated type serialized", "[unit]") {
   CHECK_THROWS_AS(reg.Decode("stork::msg::SensorData", payload.data, payload.length - 9), IdlError);
 }
 
-TEST_CASE("IDL parser: enums, strings, sequences, typedefs, errors", "[unit]") {
+TEST_CASE("IDL parser: enums strings sequences typedefs and errors", "[unit]") {
   IdlRegistry reg;
   reg.Parse(R"(
     // comment
