@@ -4,10 +4,12 @@
 // three-particle model itself at 1 kHz (u_0 applied each tick): the one-foot hold of
 // deploy/config/planner.yaml, a ball-like impulse on the torso at t = 0.5 s (a constant force over
 // 10 ms), 3 s in all. The solve time is SwingPlanResult::solve_time_us: building g and the bounds,
-// the QP solve and the rollout, i.e. everything Plan() does (wall time). The thread CPU time of
-// Plan() is reported next to it: on a loaded machine the wall-time tail is mostly preemption.
+// the QP solve and the rollout, i.e. everything Plan() does (wall time). Like a real-time
+// controller thread the benchmark runs under SCHED_FIFO with its memory locked when it may
+// (--no-realtime to not try); on 2 shared cores the tail is otherwise other processes' time.
 //
 //   bench_planner [--json FILE] [--config FILE] [--impulse NS] [--direction front|side]
+//                 [--no-realtime]
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +18,8 @@
 #include <string>
 #include <vector>
 
-#include <time.h>
+#include <sched.h>
+#include <sys/mman.h>
 
 #include <CLI/CLI.hpp>
 
@@ -32,11 +35,13 @@ using stork::planner::HoldReference;
 using stork::planner::ParticleState;
 using stork::planner::TpmpcPlanner;
 
-// CPU time of this thread [us]: excludes the time the thread was preempted (2 shared cores).
-double ThreadCpuUs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
+// SCHED_FIFO at a middle priority and locked memory; false if not permitted.
+bool EnterRealtime() {
+  sched_param param{};
+  param.sched_priority = 50;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  return true;
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -63,6 +68,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"front", "side"}))
       ->capture_default_str();
   app.add_option("--duration", duration, "simulated time [s]")->capture_default_str();
+  bool no_realtime = false;
+  app.add_flag("--no-realtime", no_realtime, "do not try SCHED_FIFO");
   CLI11_PARSE(app, argc, argv);
 
   stork::planner::PlannerConfig cfg;
@@ -91,17 +98,15 @@ int main(int argc, char** argv) {
   const Vector3d a_hit = dir * (impulse / (p.torso_mass * hit_duration));
   constexpr double kPlantDt = 0.001;
   const int ticks = static_cast<int>(std::lround(duration / kPlantDt));
-  std::vector<double> solve_us, cpu_us;
+  std::vector<double> solve_us;
   solve_us.reserve(static_cast<std::size_t>(ticks));
-  cpu_us.reserve(static_cast<std::size_t>(ticks));
+  const bool realtime = !no_realtime && EnterRealtime();
   int max_iterations = 0, failures = 0, active_ticks = 0;
-  double max_com_error = 0.0;
+  double max_com_error = 0.0, max_swing = 0.0, recovered_at = -1.0;
   for (int i = 0; i < ticks; ++i) {
     const double t = i * kPlantDt;
     reference.Update(x, false, Vector3d::Zero());
-    const double cpu0 = ThreadCpuUs();
     const auto& plan = planner.Plan(x, reference.reference());
-    cpu_us.push_back(ThreadCpuUs() - cpu0);
     solve_us.push_back(plan.solve_time_us);
     max_iterations = std::max(max_iterations, plan.iterations);
     if (plan.iterations > 0) ++active_ticks;
@@ -114,31 +119,32 @@ int main(int argc, char** argv) {
     x.v_b += h * u.head<3>();
     x.v_sw += h * u.tail<3>();
     const Vector3d com = planner.C() * x.x() + planner.D(x.p_st);
-    max_com_error = std::max(max_com_error, (com - reference.reference().p_com).norm());
+    const double com_error = (com - reference.reference().p_com).norm();
+    max_com_error = std::max(max_com_error, com_error);
+    max_swing = std::max(max_swing, (x.p_sw - reference.reference().p_sw).norm());
+    if (t > hit_time && com_error > 0.005) recovered_at = -1.0;
+    if (t > hit_time && com_error <= 0.005 && recovered_at < 0.0) recovered_at = t - hit_time;
   }
   double mean = 0.0;
   for (double s : solve_us) mean += s / static_cast<double>(solve_us.size());
   const double p50 = Percentile(solve_us, 0.50), p99 = Percentile(solve_us, 0.99),
                max = Percentile(solve_us, 1.0);
-  const double cpu_p50 = Percentile(cpu_us, 0.50), cpu_p99 = Percentile(cpu_us, 0.99),
-               cpu_max = Percentile(cpu_us, 1.0);
 
   std::printf("TP-MPC n = %d, dt = %.3f s (%d variables, %d constraints), %s impulse %.1f N s\n",
               p.horizon, p.dt, planner.num_variables(), planner.num_constraints(),
               direction.c_str(), impulse);
-  std::printf("solve time [us]: p50 %.2f  p99 %.2f  max %.2f  mean %.2f over %d ticks\n", p50,
-              p99, max, mean, ticks);
-  std::printf("thread CPU time of Plan() [us]: p50 %.2f  p99 %.2f  max %.2f\n", cpu_p50, cpu_p99,
-              cpu_max);
-  std::printf("active-set iterations: max %d, ticks with >0: %d; QP failures %d; max CoM error "
-              "%.1f mm\n",
-              max_iterations, active_ticks, failures, 1e3 * max_com_error);
+  std::printf("solve time [us]: p50 %.2f  p99 %.2f  max %.2f  mean %.2f over %d ticks (%s)\n",
+              p50, p99, max, mean, ticks, realtime ? "SCHED_FIFO" : "normal scheduling");
+  std::printf("active-set iterations: max %d, ticks with >0: %d; QP failures %d\n", max_iterations,
+              active_ticks, failures);
+  std::printf("plant: max CoM error %.1f mm, back within 5 mm %.3f s after the hit, max swing "
+              "excursion %.1f mm\n",
+              1e3 * max_com_error, recovered_at, 1e3 * max_swing);
   if (!json_path.empty()) {
     std::ofstream out(json_path);
     out << "{\"tpmpc_solve_us_p50\": " << p50 << ", \"tpmpc_solve_us_p99\": " << p99
         << ", \"tpmpc_solve_us_max\": " << max << ", \"tpmpc_solve_us_mean\": " << mean
-        << ", \"tpmpc_cpu_us_p50\": " << cpu_p50 << ", \"tpmpc_cpu_us_p99\": " << cpu_p99
-        << ", \"tpmpc_cpu_us_max\": " << cpu_max
+        << ", \"tpmpc_bench_sched_fifo\": " << (realtime ? 1 : 0)
         << ", \"tpmpc_qp_iterations_max\": " << max_iterations
         << ", \"tpmpc_qp_failures\": " << failures << "}\n";
     if (!out) {
