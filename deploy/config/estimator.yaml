@@ -23,6 +23,11 @@ kalman:                  # linear KF over [p_WT, v_WT, p_sole_left, p_sole_right
 geometry:
   sole_point: [0.02, 0.0, -0.05]  # point of each foot held fixed in contact, in the foot frame F [m]
   ground_height: 0.0              # height of that point in W when in contact [m]
+  sole_length: 0.22               # sole extent along F's x, centred on sole_point [m]
+  sole_width: 0.10                # sole extent along F's y [m]
+  velocity_at_cop: true           # no-slip velocity at the foot point under the centre of pressure
+                                  # (F/T wrench, clamped to the sole; still while the foot rolls
+                                  # over an edge); false: at sole_point
 
 joints:                    # optional first-order low-pass of the encoder signals
   position_cutoff_hz: 0.0  # [Hz], 0 = pass through

@@ -1,5 +1,6 @@
 #include "estimator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -96,6 +97,7 @@ Estimator::Estimator(const EstimatorConfig& config, const dyn::Model& model)
   for (int f = 0; f < kNumFeet; ++f) {
     const std::string foot = kFootLinkNames[static_cast<std::size_t>(f)];
     sole_frames_[static_cast<std::size_t>(f)] = model_.AddFrame(foot + "_estimator_sole", foot, X_FS);
+    foot_frames_[static_cast<std::size_t>(f)] = model_.FrameIndex(foot);
   }
   data_ = dyn::Data(model_);
   q_rel_ = model_.NeutralConfiguration();
@@ -159,7 +161,21 @@ void Estimator::UpdateContactsAndJoints(const SensorSample& sample, double dt) {
   }
 }
 
-void Estimator::RelativeKinematics(const Eigen::Quaterniond& q_WT, const Eigen::Vector3d& w_WT) {
+Eigen::Vector3d Estimator::ContactPoint(const Wrench& w) const {
+  const ContactGeometryConfig& g = config_.geometry;
+  const Eigen::Vector3d& s = g.sole_point_F;
+  const double fz = w.force.z();
+  if (!g.velocity_at_cop || !(fz > config_.contact.off_force)) return s;
+  // Centre of pressure on the sole plane z = s.z of F, from the wrench about F's origin:
+  // tau = c x f  =>  c_x = (s_z f_x - tau_y) / f_z,  c_y = (tau_x + s_z f_y) / f_z.
+  const double cx = (s.z() * w.force.x() - w.torque.y()) / fz;
+  const double cy = (w.torque.x() + s.z() * w.force.y()) / fz;
+  return {std::clamp(cx, s.x() - 0.5 * g.sole_length, s.x() + 0.5 * g.sole_length),
+          std::clamp(cy, s.y() - 0.5 * g.sole_width, s.y() + 0.5 * g.sole_width), s.z()};
+}
+
+void Estimator::RelativeKinematics(const SensorSample& sample, const Eigen::Quaterniond& q_WT,
+                                   const Eigen::Vector3d& w_WT) {
   FillConfiguration(Eigen::Vector3d::Zero(), q_WT, joint_position_, q_rel_);
   FillVelocity(Eigen::Vector3d::Zero(), w_WT, joint_velocity_, v_rel_);
   dyn::ForwardKinematics(model_, data_, q_rel_);
@@ -167,7 +183,11 @@ void Estimator::RelativeKinematics(const Eigen::Quaterniond& q_WT, const Eigen::
   dyn::CompositeRigidBody(model_, data_);
   for (std::size_t f = 0; f < kNumFeet; ++f) {
     r_sole_[f] = dyn::FramePose(model_, data_, sole_frames_[f]).translation();
-    v_sole_rel_[f] = dyn::FrameVelocity(model_, data_, sole_frames_[f]).head<3>();
+    // Velocity of the foot's material point C: v_F + w_F x (R_WF p_FC).
+    const Eigen::Matrix3d R_WF = dyn::FramePose(model_, data_, foot_frames_[f]).linear();
+    const dyn::Vector6d V_F = dyn::FrameVelocity(model_, data_, foot_frames_[f]);
+    v_contact_rel_[f] = V_F.head<3>() +
+                        V_F.tail<3>().cross(R_WF * ContactPoint(sample.foot_wrench[f]));
   }
   com_offset_ = data_.p_WCm;
 }
@@ -242,7 +262,7 @@ void Estimator::Correct() {
     const int foot = FootIndex(static_cast<int>(f));
     for (int i = 0; i < 3; ++i) ScalarUpdate(foot + i, kPosition + i, r_sole_[f][i], r_pos);
     if (!contacts_[f].in_contact()) continue;
-    for (int i = 0; i < 3; ++i) ScalarUpdate(kVelocity + i, -1, -v_sole_rel_[f][i], r_vel);
+    for (int i = 0; i < 3; ++i) ScalarUpdate(kVelocity + i, -1, -v_contact_rel_[f][i], r_vel);
     ScalarUpdate(foot + 2, -1, config_.geometry.ground_height, r_height);
   }
   P_ = (0.5 * (P_ + P_.transpose())).eval();
@@ -256,7 +276,7 @@ const RobotStateEstimate& Estimator::Update(const SensorSample& sample) {
   const Eigen::Quaterniond q_WT = sample.imu_orientation.normalized();
   const Eigen::Matrix3d R_WT = q_WT.toRotationMatrix();
   const Eigen::Vector3d w_WT = R_WT * sample.imu_angular_velocity;
-  RelativeKinematics(q_WT, w_WT);
+  RelativeKinematics(sample, q_WT, w_WT);
 
   if (!initialised_) {
     Initialise();

@@ -13,7 +13,8 @@
 //     p += v dt + a dt^2 / 2,   v += a dt,   p_WS constant (random walk; large when not in contact)
 // Measurements, per foot:
 //     p_WS - p_WT = R_WT fk_S(q)                       (always; a swing sole just follows it)
-//     v_WT = -(w_WT x r + R_WT J_S(q) qd)              (in contact: the sole does not move)
+//     v_WT = -(w_WT x r_C + R_WT J_C(q) qd)            (in contact: the foot point C under the
+//                                                        centre of pressure does not move)
 //     z of p_WS = ground_height                        (in contact)
 // fk, J and the CoM come from common/dynamics on the configuration with the base at the origin,
 // which is exact because they are invariant under a translation of the base.
@@ -121,8 +122,13 @@ class Estimator {
  private:
   /// Contacts, forces and the joint filters from an accepted sample.
   void UpdateContactsAndJoints(const SensorSample& sample, double dt);
-  /// Kinematics with the base at the origin: sole offsets r, sole velocities, CoM offset, J_Cm.
-  void RelativeKinematics(const Eigen::Quaterniond& q_WT, const Eigen::Vector3d& w_WT);
+  /// Kinematics with the base at the origin: sole offsets r, contact-point velocities, CoM
+  /// offset, J_Cm.
+  void RelativeKinematics(const SensorSample& sample, const Eigen::Quaterniond& q_WT,
+                          const Eigen::Vector3d& w_WT);
+  /// Foot point that does not move in contact, in F: under the centre of pressure, or the sole
+  /// point.
+  Eigen::Vector3d ContactPoint(const Wrench& wrench_F) const;
   void Initialise();
   void Predict(const Eigen::Vector3d& a_WT, double dt);
   void Correct();
@@ -135,6 +141,7 @@ class Estimator {
   dyn::Model model_;
   dyn::Data data_;
   std::array<int, kNumFeet> sole_frames_{};
+  std::array<int, kNumFeet> foot_frames_{};
   std::array<ContactDetector, kNumFeet> contacts_;
 
   // Workspace (sized at construction).
@@ -142,7 +149,7 @@ class Estimator {
   Eigen::VectorXd v_rel_;  ///< v with v_WT = 0
   Eigen::VectorXd v_full_;
   std::array<Eigen::Vector3d, kNumFeet> r_sole_{};      ///< p_WS - p_WT in W [m]
-  std::array<Eigen::Vector3d, kNumFeet> v_sole_rel_{};  ///< w x r + R J qd in W [m/s]
+  std::array<Eigen::Vector3d, kNumFeet> v_contact_rel_{};  ///< w x r + R J qd in W [m/s]
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();  ///< p_WCm - p_WT [m]
 
   // Filter.

@@ -53,9 +53,13 @@ EstimatorFileConfig Read(const Section& root) {
   kf.Get("initial_foot_std", k.initial_foot_std, Positive());
 
   const Section ge = root.Sub("geometry");
-  ge.RejectUnknownKeys({"sole_point", "ground_height"});
+  ge.RejectUnknownKeys({"sole_point", "ground_height", "sole_length", "sole_width",
+                        "velocity_at_cop"});
   ge.Get("sole_point", c.geometry.sole_point_F, InRange(-1.0, 1.0));
   ge.Get("ground_height", c.geometry.ground_height, InRange(-1.0, 1.0));
+  ge.Get("sole_length", c.geometry.sole_length, InRange(0.0, 1.0));
+  ge.Get("sole_width", c.geometry.sole_width, InRange(0.0, 1.0));
+  ge.Get("velocity_at_cop", c.geometry.velocity_at_cop);
 
   const Section jn = root.Sub("joints");
   jn.RejectUnknownKeys({"position_cutoff_hz", "velocity_cutoff_hz"});
@@ -92,6 +96,8 @@ void Validate(const EstimatorConfig& c) {
           "kalman.position_process and stance_foot_process must be >= 0");
   Require(c.geometry.sole_point_F.allFinite() && std::isfinite(c.geometry.ground_height),
           "geometry must be finite");
+  Require(c.geometry.sole_length >= 0.0 && c.geometry.sole_width >= 0.0,
+          "geometry.sole_length and sole_width must be >= 0");
   Require(c.joints.position_cutoff_hz >= 0.0 && c.joints.velocity_cutoff_hz >= 0.0,
           "joint filter cut-offs must be >= 0");
   Require(c.init_xy_origin == "feet_midpoint" || c.init_xy_origin == "base",

@@ -38,6 +38,12 @@ struct ContactGeometryConfig {
   /// of the ankle axis, 0.05 m below it).
   Eigen::Vector3d sole_point_F = Eigen::Vector3d(0.02, 0.0, -0.05);
   double ground_height = 0.0;  ///< height of that point in W when in contact [m]
+  double sole_length = 0.22;   ///< sole extent along F's x, centred on sole_point_F [m]
+  double sole_width = 0.10;    ///< sole extent along F's y [m]
+  /// true: the no-slip velocity measurement uses the foot point under the centre of pressure
+  /// (from the F/T wrench, clamped to the sole), which stays still also while the foot rolls
+  /// over an edge; false: the sole point.
+  bool velocity_at_cop = true;
 };
 
 /// Optional first-order low-pass filters of the joint signals; 0 = pass through (default: the

@@ -69,7 +69,7 @@ struct RunResult {
 enum class Hit { kBallFront, kBallSide, kPush };
 
 // Runs `seconds` of simulated time; the disturbance starts at `hit_time`.
-RunResult Run(Hit hit, double seconds, double hit_time) {
+RunResult Run(Hit hit, double seconds, double hit_time, double ball_mass = 0.0) {
   const sim::SimConfig sc = LoadSim();
   sim::Simulator simulator(sc);
   const est::EstimatorFileConfig ec =
@@ -99,7 +99,7 @@ RunResult Run(Hit hit, double seconds, double hit_time) {
       } else {
         sim::BallSpec b;
         b.id = 1;
-        b.mass = hit == Hit::kBallFront ? 2.0 : 1.0;
+        b.mass = ball_mass > 0.0 ? ball_mass : (hit == Hit::kBallFront ? 4.0 : 2.0);
         b.from = hit == Hit::kBallFront ? sim::BallFrom::kFront : sim::BallFrom::kSide;
         o = simulator.StartBall(b);
       }
@@ -160,19 +160,20 @@ void CheckAccuracy(const RunResult& r) {
   CHECK(r.velocity_rmse_impact >= 0.0);
   CHECK(r.velocity_rmse_impact <= kVelocityRmseLimit);
   CHECK(r.com_max_error <= kComErrorLimit);
+  CHECK(r.alive);  // a fallen robot has no stance foot to estimate from
 }
 
 }  // namespace
 
 TEST_CASE("estimator on the simulator: frontal ball hit", "[integration]") {
   const RunResult r = Run(Hit::kBallFront, 3.0, 0.5);
-  Report("frontal ball 2 kg", r);
+  Report("frontal ball 4 kg", r);
   CheckAccuracy(r);
 }
 
 TEST_CASE("estimator on the simulator: side ball hit", "[integration]") {
   const RunResult r = Run(Hit::kBallSide, 3.0, 0.5);
-  Report("side ball 1 kg", r);
+  Report("side ball 2 kg", r);
   CheckAccuracy(r);
 }
 
@@ -180,4 +181,19 @@ TEST_CASE("estimator on the simulator: lateral push", "[integration]") {
   const RunResult r = Run(Hit::kPush, 3.0, 1.0);
   Report("push 80 N x 0.1 s", r);
   CheckAccuracy(r);
+}
+
+// Not run by default ([.]): how the estimate degrades with harder hits (double support
+// under the PD hold, which the heavier balls knock over). Prints, asserts nothing.
+TEST_CASE("estimator on the simulator: frontal ball mass sweep", "[.][integration][sweep]") {
+  for (double mass : {2.0, 4.0, 6.0, 9.0, 11.0}) {
+    const RunResult r = Run(Hit::kBallFront, 3.0, 0.5, mass);
+    const std::string name = "frontal ball " + std::to_string(mass).substr(0, 4) + " kg";
+    Report(name.c_str(), r);
+  }
+  for (double mass : {1.0, 2.0, 3.0, 4.0}) {
+    const RunResult r = Run(Hit::kBallSide, 3.0, 0.5, mass);
+    const std::string name = "side ball " + std::to_string(mass).substr(0, 4) + " kg";
+    Report(name.c_str(), r);
+  }
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -59,10 +60,16 @@ JointVector StancePosture() {
 // positions by damped Newton steps; joint rates solve the sole velocities exactly.
 class SyntheticRobot {
  public:
-  SyntheticRobot(const stork::dyn::Model& model, const EstimatorConfig& config)
-      : model_(model), data_(model_), J_(6, model.nv) {
+  // `held_point_F`: the foot point that stays on the ground (default: the estimator's sole point);
+  // the F/T wrench puts the centre of pressure there.
+  SyntheticRobot(const stork::dyn::Model& model, const EstimatorConfig& config,
+                 std::optional<Eigen::Vector3d> held_point_F = std::nullopt)
+      : model_(model),
+        data_(model_),
+        J_(6, model.nv),
+        held_F_(held_point_F.value_or(config.geometry.sole_point_F)) {
     Eigen::Isometry3d X_FS = Eigen::Isometry3d::Identity();
-    X_FS.translation() = config.geometry.sole_point_F;
+    X_FS.translation() = held_F_;
     for (int f = 0; f < kNumFeet; ++f) {
       const std::string foot = stork::kFootLinkNames[static_cast<std::size_t>(f)];
       sole_[static_cast<std::size_t>(f)] = model_.AddFrame(foot + "_test_sole", foot, X_FS);
@@ -151,8 +158,9 @@ class SyntheticRobot {
     // Constant base velocity: a = 0, the accelerometer reads R^T (a - g) = R^T (0, 0, g).
     s.imu_linear_acceleration = R.conjugate() * Eigen::Vector3d(0.0, 0.0, kGravity);
     for (std::size_t f = 0; f < kNumFeet; ++f) {
+      // The ground pushes up at the held point: torque about F's origin = p_FC x f.
       s.foot_wrench[f].force = Eigen::Vector3d(0.0, 0.0, normal_force[f]);
-      s.foot_wrench[f].torque.setZero();
+      s.foot_wrench[f].torque = held_F_.cross(s.foot_wrench[f].force);
     }
   }
 
@@ -178,6 +186,7 @@ class SyntheticRobot {
   stork::dyn::Model model_;
   stork::dyn::Data data_;
   stork::dyn::Matrix6Xd J_;
+  Eigen::Vector3d held_F_;
   std::array<int, kNumFeet> sole_{};
   Eigen::Vector3d p0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d v0_ = Eigen::Vector3d::Zero();
@@ -493,6 +502,9 @@ TEST_CASE("estimator: the shipped config loads and bad configs are refused", "[u
   CHECK(c.kalman.foot_position_noise == d.kalman.foot_position_noise);
   CHECK(c.kalman.swing_foot_process == d.kalman.swing_foot_process);
   CHECK(c.geometry.sole_point_F == d.geometry.sole_point_F);
+  CHECK(c.geometry.sole_length == d.geometry.sole_length);
+  CHECK(c.geometry.sole_width == d.geometry.sole_width);
+  CHECK(c.geometry.velocity_at_cop == d.geometry.velocity_at_cop);
   CHECK(c.init_xy_origin == d.init_xy_origin);
 
   CHECK_THROWS_AS(LoadEstimatorConfigString("kalman: {}\n", "x.yaml", "."), ConfigError);  // no urdf
@@ -541,4 +553,32 @@ TEST_CASE("estimator: initialisation puts the soles on the ground", "[unit]") {
     CHECK(origin_xy.norm() < 1e-12);
     CHECK(e.state.base_linear_velocity.norm() == 0.0);
   }
+}
+
+TEST_CASE("estimator: a foot rolling over its toe edge, velocity at the centre of pressure", "[unit]") {
+  // Both feet pivot about their toe edge (the held point, where the F/T wrench puts the centre
+  // of pressure) while the base moves: the sole centre moves, the toe does not.
+  const auto model = LoadModel();
+  EstimatorConfig config;
+  const Eigen::Vector3d toe_F = config.geometry.sole_point_F + Eigen::Vector3d(0.11, 0.0, 0.0);
+  double worst[2] = {0.0, 0.0};
+  for (int use_cop = 0; use_cop < 2; ++use_cop) {
+    config.geometry.velocity_at_cop = use_cop == 1;
+    SyntheticRobot robot(model, config, toe_F);
+    Estimator est(config, model);
+    robot.Start(Eigen::Quaterniond::Identity(), {0.04, 0.0, -0.02}, {0, 0, 0}, 0.0);
+    FloatingBaseState truth;
+    SensorSample s;
+    for (std::uint64_t k = 0; k <= 1500; ++k) {
+      robot.At(k, truth, s, kBothLoaded);
+      const RobotStateEstimate& e = est.Update(s);
+      if (k >= 500) {
+        worst[use_cop] = std::max(worst[use_cop],
+                                  (e.state.base_linear_velocity - truth.base_linear_velocity).norm());
+      }
+    }
+  }
+  INFO("worst velocity error: sole point " << worst[0] << ", centre of pressure " << worst[1]);
+  CHECK(worst[1] < 0.5 * worst[0]);
+  CHECK(worst[1] < 5e-3);
 }
