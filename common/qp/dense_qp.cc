@@ -55,6 +55,7 @@ DenseQp::DenseQp(int n, int n_eq, int n_ineq, const DenseQpSettings& settings)
   tol_ = Eigen::VectorXd::Zero(n_con_);
   act_ = Eigen::VectorXd::Zero(n_con_);
   is_eq_.assign(n_con_, 0);
+  prev_is_eq_.assign(n_con_, 0);
   position_.assign(n_con_, -1);
   skip_.assign(n_con_, 0);
   Q_ = Eigen::MatrixXd::Zero(n_, n_);
@@ -124,6 +125,7 @@ Status DenseQp::SetHessian(const Eigen::Ref<const Eigen::MatrixXd>& H) {
   proximal_ = false;
   shift_ = 0.0;
   rho_ = 0.0;
+  qr_valid_ = false;
   if (!Factorise(0.0)) {
     if (!settings_.allow_proximal) return hessian_status_ = Status::kNotConvex;
     double max_diag = 1e-3;
@@ -158,6 +160,7 @@ Status DenseQp::SetConstraintMatrices(const Eigen::Ref<const Eigen::MatrixXd>& A
 }
 
 void DenseQp::TransformConstraints() {
+  qr_valid_ = false;
   if (n_eq_ > 0) V_.leftCols(n_eq_).noalias() = Linv_ * A_.transpose();
   if (n_in_ > 0) V_.rightCols(n_in_).noalias() = Linv_ * C_.transpose();
   for (int i = 0; i < n_rows_; ++i) vnorm_(i) = V_.col(i).norm();
@@ -265,6 +268,7 @@ const DenseQpResult& DenseQp::Solve(const Eigen::Ref<const Eigen::VectorXd>& g,
         rho_ *= 10.0;
         shift_ = rho_;
         Factorise(rho_);
+        qr_valid_ = false;
         for (int j = 0; j < n_; ++j) vnorm_(n_rows_ + j) = Linv_.col(j).norm();
         TransformConstraints();
         warm_count_ = 0;
@@ -404,32 +408,45 @@ void DenseQp::Refine(const Eigen::Ref<const Eigen::VectorXd>& g_eff, int steps) 
 
 void DenseQp::ComputeActivities() {
   if (n_rows_ > 0) act_.head(n_rows_).noalias() = V_.transpose() * y_;
-  if (has_bounds_) act_.tail(n_).noalias() = Linv_.transpose() * y_;
+  if (has_bounds_) {
+    act_.tail(n_).noalias() = Linv_.transpose().triangularView<Eigen::Upper>() * y_;
+  }
 }
 
 DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
-  f_.noalias() = Linv_ * g_eff;
+  f_.noalias() = Linv_.triangularView<Eigen::Lower>() * g_eff;
   y0_ = -f_;
-  for (int p = 0; p < k_; ++p) position_[active_[p]] = -1;
-  k_ = 0;
-  std::fill(skip_.begin(), skip_.end(), 0);
   const double dep = settings_.dependency_tolerance;
-
-  // Equalities first, then the previous active set; dependent normals are skipped here and
-  // handled by the main loop if they turn out violated.
-  for (int i = 0; i < n_con_ && k_ < n_; ++i) {
-    if (!is_eq_[i]) continue;
-    const double zn = Project(i, 1);
-    if (zn > dep * vnorm_(i)) AddToActiveSet(i, 1, zn);
+  std::fill(skip_.begin(), skip_.end(), 0);
+  // With unchanged H, A, C and equality pattern, the factorisation of the last active set is
+  // still valid: start from it directly (O(n k) instead of rebuilding it in O(n k^2)).
+  const bool reuse = settings_.warm_start && qr_valid_ && is_eq_ == prev_is_eq_;
+  qr_valid_ = false;
+  if (reuse) {
+    for (int p = k_ - 1; p >= 0; --p) {
+      const int i = active_[p];
+      if (!active_eq_[p] && !std::isfinite(side_[p] > 0 ? lo_(i) : hi_(i))) RemoveFromActiveSet(p);
+    }
+  } else {
+    for (int p = 0; p < k_; ++p) position_[active_[p]] = -1;
+    k_ = 0;
+    // Equalities first, then the previous active set; dependent normals are skipped here and
+    // handled by the main loop if they turn out violated.
+    for (int i = 0; i < n_con_ && k_ < n_; ++i) {
+      if (!is_eq_[i]) continue;
+      const double zn = Project(i, 1);
+      if (zn > dep * vnorm_(i)) AddToActiveSet(i, 1, zn);
+    }
+    for (int j = 0; j < warm_count_ && k_ < n_; ++j) {
+      const int i = warm_index_[j];
+      const int side = warm_side_[j];
+      if (is_eq_[i] || position_[i] >= 0) continue;
+      if (!std::isfinite(side > 0 ? lo_(i) : hi_(i))) continue;
+      const double zn = Project(i, side);
+      if (zn > dep * vnorm_(i)) AddToActiveSet(i, side, zn);
+    }
   }
-  for (int j = 0; j < warm_count_ && k_ < n_; ++j) {
-    const int i = warm_index_[j];
-    const int side = warm_side_[j];
-    if (is_eq_[i] || position_[i] >= 0) continue;
-    if (!std::isfinite(side > 0 ? lo_(i) : hi_(i))) continue;
-    const double zn = Project(i, side);
-    if (zn > dep * vnorm_(i)) AddToActiveSet(i, side, zn);
-  }
+  prev_is_eq_ = is_eq_;
   // Make the start dual feasible: drop warm constraints with negative multipliers.
   for (;;) {
     SolveOnActiveSet();
@@ -475,6 +492,7 @@ DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
       // once more; drift is tiny, so this ends after one or two rounds.
       if (refinements >= 2) {
         SaveWarmStart();
+        qr_valid_ = true;
         return Inner::kOptimal;
       }
       ++refinements;
@@ -554,7 +572,7 @@ DenseQp::Inner DenseQp::SolveSubproblem(const Eigen::VectorXd& g_eff) {
 
 void DenseQp::FinishResult(const Eigen::Ref<const Eigen::VectorXd>& g, Status status) {
   result_.status = status;
-  result_.x.noalias() = Linv_.transpose() * y_;
+  result_.x.noalias() = Linv_.transpose().triangularView<Eigen::Upper>() * y_;
   result_.y_eq.setZero();
   result_.y_ineq.setZero();
   result_.y_bound.setZero();

@@ -138,7 +138,10 @@ class DenseQp {
   const DenseQpResult& result() const { return result_; }
 
   /// Forget the active set (the next solve starts cold).
-  void ResetWarmStart() { warm_count_ = 0; }
+  void ResetWarmStart() {
+    warm_count_ = 0;
+    qr_valid_ = false;
+  }
 
   /// Whether the stored H is handled by proximal iterations (PSD or badly conditioned), and rho.
   bool uses_proximal() const { return proximal_; }
@@ -180,7 +183,7 @@ class DenseQp {
 
   // Per-solve constraint data over the unified index [eq rows | ineq rows | bounds].
   Eigen::VectorXd lo_, hi_, tol_, act_;
-  std::vector<char> is_eq_;
+  std::vector<char> is_eq_, prev_is_eq_;
   std::vector<int> position_;  // position in the active set or -1
   std::vector<char> skip_;     // dependent constraints violated only by rounding
   bool has_bounds_ = false;
@@ -194,6 +197,7 @@ class DenseQp {
   Eigen::VectorXd lambda_;  // multipliers of the active constraints (>= 0 for inequalities)
 
   // Warm start.
+  bool qr_valid_ = false;  // Q, R factor the current active set for the current H, A, C
   int warm_count_ = 0;
   std::vector<int> warm_index_, warm_side_;
 

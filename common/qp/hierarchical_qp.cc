@@ -11,6 +11,9 @@ namespace stork::qp {
 HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpLevelSize>& levels,
                                const HierarchicalQpSettings& settings)
     : n_(std::max(n, 1)), settings_(settings) {
+  // The level QPs are strictly convex through the Tikhonov term: solve them directly (no
+  // proximal iterations) as long as the regularisation is above rounding.
+  settings_.qp.pd_threshold = std::min(settings_.qp.pd_threshold, 0.1 * settings_.regularisation);
   int max_m = 0;
   int total_p = 0;
   levels_.resize(levels.size());

@@ -46,7 +46,8 @@ struct HierarchicalQpSettings {
   /// A pivot |R_jj| below rank_tolerance * max(1, |R_00|) of the pivoted QR of (A_i N)' ends the
   /// rank (the direction is treated as already fixed).
   double rank_tolerance = 1e-9;
-  DenseQpSettings qp;  ///< settings of every level's QP
+  /// Settings of every level's QP (pd_threshold is lowered to 0.1 * regularisation).
+  DenseQpSettings qp;
 };
 
 /// What one level achieved in the last Solve().
