@@ -161,7 +161,7 @@ std::string RecordPublisher(const fs::path& bag, int domain, int count, const st
 
 }  // namespace
 
-TEST_CASE("stork-bag record receives every sample; SIGINT closes the file", "[system]") {
+TEST_CASE("stork-bag record receives every sample and SIGINT closes the file", "[system]") {
   const fs::path dir = TempDir();
   const fs::path bag = dir / "record.mcap";
   const int n = 2000;  // 2 s at 1 kHz, two topics
@@ -353,7 +353,7 @@ TEST_CASE("stork-bag play: typed subscribers receive byte-identical samples", "[
   CHECK(window <= 110);
 }
 
-TEST_CASE("stork-bag command line: --help; bad input exits 2", "[system]") {
+TEST_CASE("stork-bag command line: --help works and bad input exits 2", "[system]") {
   const fs::path dir = TempDir();
   const std::string bag = kBin + "/stork-bag";
   CHECK(Run({bag, "--help"}, kDomainRecord, dir / "h.log") == 0);

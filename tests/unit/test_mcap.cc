@@ -301,7 +301,7 @@ TEST_CASE("truncated files never crash the reader and recover salvages every com
   }
 }
 
-TEST_CASE("random byte damage gives McapError, never a crash", "[unit]") {
+TEST_CASE("random byte damage gives McapError and never a crash", "[unit]") {
   const fs::path path = TempDir() / "fuzz_base.mcap";
   WriteSample(path, Compression::kZstd, 2048, 80);
   const Bytes full = ReadFile(path);
