@@ -39,10 +39,18 @@ constexpr int kDomainNode = 184;
 // ctest reports this exit code as "skipped" (SKIP_RETURN_CODE in tests/bag.cmake).
 constexpr int kSkipCode = 77;
 
+/// This process's scratch folder, removed when the process exits.
 fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() / ("stork_test_bag_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  struct Scratch {
+    fs::path dir = fs::temp_directory_path() / ("stork_test_bag_" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  };
+  static Scratch scratch;
+  fs::create_directories(scratch.dir);
+  return scratch.dir;
 }
 
 std::string Slurp(const fs::path& p) {
@@ -393,6 +401,9 @@ TEST_CASE("stork-bag command line: --help works and bad input exits 2", "[system
   CHECK(Run({bag, "record", "-o", "/nonexistent-dir/x.mcap", "--duration", "1"}, kDomainRecord,
             dir / "e2.log") == 1);
   CHECK(Slurp(dir / "e2.log").find("cannot create") != std::string::npos);
+  // Disk full: /dev/full refuses every write with ENOSPC.
+  CHECK(Run({bag, "record", "-o", "/dev/full", "--duration", "1"}, kDomainRecord, dir / "e3.log") == 1);
+  CHECK(Slurp(dir / "e3.log").find("No space left on device") != std::string::npos);
 }
 
 TEST_CASE("the reference implementation (@mcap/core) reads Stork's files", "[system]") {

@@ -24,10 +24,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/// This process's scratch folder, removed when the process exits.
 fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() / ("stork_test_mcap_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
+  struct Scratch {
+    fs::path dir = fs::temp_directory_path() / ("stork_test_mcap_" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  };
+  static Scratch scratch;
+  fs::create_directories(scratch.dir);
+  return scratch.dir;
 }
 
 Bytes ReadFile(const fs::path& p) {
