@@ -6,9 +6,13 @@ target_link_libraries(stork_estimator_core
   PUBLIC stork_dynamics stork_model stork_types Eigen3::Eigen
   PRIVATE stork_config stork_warnings)
 
-# The process: IDL <-> core conversions and a thin main.
-add_executable(stork-estimator main.cc estimator_conversions.cc)
+# The process: IDL <-> core conversions (a library, so tests can check them) and a thin main.
+add_library(stork_estimator_conversions STATIC estimator_conversions.cc)
+target_link_libraries(stork_estimator_conversions
+  PUBLIC stork_estimator_core stork_dds
+  PRIVATE stork_warnings)
+add_executable(stork-estimator main.cc)
 target_compile_definitions(stork-estimator PRIVATE
   STORK_DEFAULT_ESTIMATOR_CONFIG="${STORK_SOURCE_DIR}/deploy/config/estimator.yaml")
 target_link_libraries(stork-estimator PRIVATE
-  stork_estimator_core stork_dds stork_log stork_config CLI11::CLI11 stork_warnings)
+  stork_estimator_conversions stork_estimator_core stork_dds stork_log stork_config CLI11::CLI11 stork_warnings)

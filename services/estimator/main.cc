@@ -64,6 +64,8 @@ struct Counters {
   std::uint64_t held = 0;             ///< published the previous estimate (sample rejected)
   std::uint64_t not_published = 0;    ///< no valid estimate yet
   std::uint64_t truth_missing = 0;    ///< perfect: no ground truth for the sample's tick
+  std::uint64_t first_tick = 0;       ///< of the first SensorData received
+  std::uint64_t last_tick = 0;        ///< of the last one
 };
 
 class EstimatorProcess {
@@ -94,8 +96,9 @@ class EstimatorProcess {
         const int newer = sensor_.TakeLatest(sensor_msg_);  // newest sample wins
         counters_.skipped += static_cast<std::uint64_t>(newer);
       }
-      ++counters_.samples;
       const std::uint64_t tick = sensor_msg_.header().tick();
+      if (counters_.samples++ == 0) counters_.first_tick = tick;
+      counters_.last_tick = tick;
       sensor_watch_.OnSample(tick, sensor_msg_.header().sent_ns(), stork::dds::SteadyNowNs(), tick);
       Process();
       Publish(tick, sensor_msg_.header().stamp_ns());
@@ -188,8 +191,9 @@ class EstimatorProcess {
     const est::EstimatorStats& s = estimator_.stats();
     const auto& c = counters_;
     std::printf("stork-estimator summary (%s, %s)\n", est::ToString(Kind()), stork::dds::ModeName(mode_));
-    std::printf("  samples received      %llu (realtime: %llu older ones skipped)\n",
-                static_cast<unsigned long long>(c.samples), static_cast<unsigned long long>(c.skipped));
+    std::printf("  samples received      %llu, ticks %llu..%llu (realtime: %llu older ones skipped)\n",
+                static_cast<unsigned long long>(c.samples), static_cast<unsigned long long>(c.first_tick),
+                static_cast<unsigned long long>(c.last_tick), static_cast<unsigned long long>(c.skipped));
     std::printf("  RobotState published  %llu (previous estimate held %llu, none yet %llu)\n",
                 static_cast<unsigned long long>(c.published), static_cast<unsigned long long>(c.held),
                 static_cast<unsigned long long>(c.not_published));
