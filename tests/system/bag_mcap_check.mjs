@@ -11,6 +11,16 @@ const [prefix, file] = process.argv.slice(2);
 const require = createRequire(path.join(prefix, "package.json"));
 const { McapIndexedReader, McapStreamReader } = require("@mcap/core");
 
+// Optional: Foxglove's own OMG IDL parser and CDR deserializer, to decode with the schema text.
+let omgidl = null;
+try {
+  const { parseIDL } = require("@foxglove/omgidl-parser");
+  const { MessageReader } = require("@foxglove/omgidl-serialization");
+  omgidl = { parseIDL, MessageReader };
+} catch {
+  omgidl = null;
+}
+
 let decompressHandlers = {};
 let support = "absent";
 try {
@@ -69,7 +79,28 @@ try {
   out.metadata = [];
   for await (const m of reader.readMetadata()) out.metadata.push({ name: m.name, keys: m.metadata.size });
   out.indexed = {};
-  for await (const m of reader.readMessages()) account(out.indexed, m);
+  const decoders = new Map();
+  if (omgidl) {
+    out.foxglove_decode = {};
+    for (const c of reader.channelsById.values()) {
+      const s = reader.schemasById.get(c.schemaId);
+      if (!s || s.encoding !== "omgidl") continue;
+      const defs = omgidl.parseIDL(new TextDecoder().decode(s.data));
+      decoders.set(c.id, new omgidl.MessageReader(s.name, defs));
+      out.foxglove_decode[c.id] = { decoded: 0, first_tick: -1, last_tick: -1 };
+    }
+  }
+  for await (const m of reader.readMessages()) {
+    account(out.indexed, m);
+    const d = decoders.get(m.channelId);
+    if (d) {
+      const msg = d.readMessage(m.data);
+      const e = out.foxglove_decode[m.channelId];
+      if (e.decoded === 0) e.first_tick = Number(msg.header.tick);
+      e.last_tick = Number(msg.header.tick);
+      e.decoded += 1;
+    }
+  }
   await handle.close();
 
   const stream = new McapStreamReader({ decompressHandlers });

@@ -414,7 +414,8 @@ TEST_CASE("the reference implementation (@mcap/core) reads Stork's files", "[sys
   }
   if (!fs::exists(prefix / "node_modules/@mcap/core/package.json")) {
     std::printf("SKIPPED: @mcap/core is not installed; run: npm install --prefix %s @mcap/core@2 "
-                "@mcap/support@1\n", prefix.c_str());
+                "@mcap/support@1 @foxglove/omgidl-parser@1 @foxglove/omgidl-serialization@1\n",
+                prefix.c_str());
     std::exit(kSkipCode);
   }
   const fs::path dir = TempDir();
@@ -476,6 +477,16 @@ TEST_CASE("the reference implementation (@mcap/core) reads Stork's files", "[sys
       REQUIRE(streamed != std::string::npos);
       CHECK(json.find(stats.str(), indexed) < streamed);
       CHECK(json.find(stats.str(), streamed) != std::string::npos);
+    }
+    // Foxglove's OMG IDL parser + CDR reader decode every message with the schema text.
+    if (fs::exists(prefix / "node_modules/@foxglove/omgidl-serialization/package.json")) {
+      for (const auto& [id, c] : r.summary().channels) {
+        std::ostringstream d;
+        d << "\"" << id << "\":{\"decoded\":300,\"first_tick\":0,\"last_tick\":299}";
+        CHECK(json.find(d.str(), json.find("\"foxglove_decode\":")) != std::string::npos);
+      }
+    } else {
+      WARN("@foxglove/omgidl-serialization absent: schemas not decoded with Foxglove's parser");
     }
     std::ostringstream st;
     st << "\"message_count\":" << r.summary().statistics->message_count;
