@@ -149,50 +149,63 @@ int UdpEcho(int peer_port, std::size_t size) {
   return 0;
 }
 
-Stats UdpPingPong(int samples, int warmup, std::size_t size) {
-  const int fd = UdpSocket();
-  sockaddr_in self{};
-  socklen_t len = sizeof(self);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&self), &len);
-  const pid_t child = SpawnSelf({"--role", "udp-echo", "--port", std::to_string(ntohs(self.sin_port)),
-                                 "--size", std::to_string(size)});
-  sockaddr_in peer{};
-  socklen_t plen = sizeof(peer);
-  char hello[16];
-  bool ok = false;
-  for (int i = 0; i < 25 && !ok; ++i) {
-    ok = recvfrom(fd, hello, sizeof(hello), 0, reinterpret_cast<sockaddr*>(&peer), &plen) == 5;
-  }
-  if (!ok) {
-    StopChild(child);
-    throw std::runtime_error("UDP echo process did not start");
-  }
-  std::vector<char> out(size, 'x'), in(size);
-  std::vector<double> rtt;
-  std::size_t lost = 0;
-  std::int64_t next = stork::dds::SteadyNowNs();
-  for (int i = 0; i < samples + warmup && !g_stop; ++i) {
-    next += 1'000'000;
-    SleepUntil(next);
-    std::memcpy(out.data(), &i, sizeof(i));
-    const std::int64_t t0 = stork::dds::SteadyNowNs();
-    sendto(fd, out.data(), out.size(), 0, reinterpret_cast<sockaddr*>(&peer), sizeof(peer));
-    int got = -1;
-    while (got != i) {
-      if (recv(fd, in.data(), in.size(), 0) <= 0) break;
-      std::memcpy(&got, in.data(), sizeof(got));
+/// The pinging side of the raw UDP ping-pong; the echo is a child process.
+class UdpPinger {
+ public:
+  explicit UdpPinger(std::size_t size) : out_(size, 'x'), in_(size) {
+    fd_ = UdpSocket();
+    sockaddr_in self{};
+    socklen_t len = sizeof(self);
+    getsockname(fd_, reinterpret_cast<sockaddr*>(&self), &len);
+    child_ = SpawnSelf({"--role", "udp-echo", "--port", std::to_string(ntohs(self.sin_port)), "--size",
+                        std::to_string(size)});
+    socklen_t plen = sizeof(peer_);
+    char hello[16];
+    bool ok = false;
+    for (int i = 0; i < 25 && !ok; ++i) {
+      ok = recvfrom(fd_, hello, sizeof(hello), 0, reinterpret_cast<sockaddr*>(&peer_), &plen) == 5;
     }
-    const std::int64_t t1 = stork::dds::SteadyNowNs();
-    if (got != i) {
-      ++lost;
-      continue;
+    if (!ok) {
+      StopChild(child_);
+      close(fd_);
+      throw std::runtime_error("UDP echo process did not start");
     }
-    if (i >= warmup) rtt.push_back((t1 - t0) / 1e3);
   }
-  StopChild(child);
-  close(fd);
-  return Summarise(std::move(rtt), lost);
-}
+  ~UdpPinger() {
+    StopChild(child_);
+    close(fd_);
+  }
+
+  /// `n` round trips at 1 kHz; appends the RTTs [us] of the ones after `skip`.
+  void Block(int n, int skip, std::vector<double>& rtt, std::size_t& lost) {
+    std::int64_t next = stork::dds::SteadyNowNs();
+    for (int i = 0; i < n && !g_stop; ++i, ++seq_) {
+      next += 1'000'000;
+      SleepUntil(next);
+      std::memcpy(out_.data(), &seq_, sizeof(seq_));
+      const std::int64_t t0 = stork::dds::SteadyNowNs();
+      sendto(fd_, out_.data(), out_.size(), 0, reinterpret_cast<sockaddr*>(&peer_), sizeof(peer_));
+      int got = -1;
+      while (got != seq_) {
+        if (recv(fd_, in_.data(), in_.size(), 0) <= 0) break;
+        std::memcpy(&got, in_.data(), sizeof(got));
+      }
+      const std::int64_t t1 = stork::dds::SteadyNowNs();
+      if (got != seq_) {
+        ++lost;
+      } else if (i >= skip) {
+        rtt.push_back((t1 - t0) / 1e3);
+      }
+    }
+  }
+
+ private:
+  int fd_ = -1;
+  pid_t child_ = -1;
+  sockaddr_in peer_{};
+  std::vector<char> out_, in_;
+  int seq_ = 0;
+};
 
 // ---- DDS variants ---------------------------------------------------------------------------
 
@@ -268,11 +281,11 @@ void LoadVariantProfiles(const Variant& v) {
 /// A typed endpoint pair (write one topic, read another) for one variant.
 class Endpoint {
  public:
-  Endpoint(const Variant& v, const std::string& out_topic, const std::string& in_topic)
-      : variant_(v) {
-    stork::dds::ParticipantOptions o;
-    o.mode = stork::dds::Mode::kRealtime;
-    participant_ = std::make_unique<stork::dds::Participant>(o);
+  /// One participant per process serves every endpoint (several participants in one process can
+  /// deadlock on teardown in Fast DDS 2.9 intraprocess delivery).
+  Endpoint(stork::dds::Participant& participant, const Variant& v, const std::string& out_topic,
+           const std::string& in_topic)
+      : variant_(v), participant_(&participant) {
     LoadVariantProfiles(v);
     if (v.name == "stork") {
       writer_ = std::make_unique<stork::dds::Writer<stork::msg::SensorData>>(*participant_, out_topic);
@@ -366,7 +379,7 @@ class Endpoint {
   };
 
   Variant variant_;
-  std::unique_ptr<stork::dds::Participant> participant_;
+  stork::dds::Participant* participant_;
   std::unique_ptr<stork::dds::Writer<stork::msg::SensorData>> writer_;
   std::unique_ptr<stork::dds::Reader<stork::msg::SensorData>> reader_;
   fdds::DataWriter* raw_writer_ = nullptr;
@@ -374,8 +387,21 @@ class Endpoint {
   HandOff listener_;
 };
 
+std::unique_ptr<stork::dds::Participant> g_participant;
+
+/// The process's one participant (released in main before exit).
+stork::dds::Participant& ProcessParticipant() {
+  if (!g_participant) {
+    stork::dds::ParticipantOptions o;
+    o.mode = stork::dds::Mode::kRealtime;
+    g_participant = std::make_unique<stork::dds::Participant>(o);
+  }
+  return *g_participant;
+}
+
 int DdsEcho(const std::string& variant) {
-  Endpoint ep(FindVariant(variant), kPongTopic, kPingTopic);
+  Endpoint ep(ProcessParticipant(), FindVariant(variant), std::string(kPongTopic) + "_" + variant,
+              std::string(kPingTopic) + "_" + variant);
   stork::msg::SensorData m;
   while (!g_stop && getppid() != 1) {
     if (ep.WaitTake(m, std::chrono::milliseconds(200))) ep.Write(m);
@@ -383,27 +409,39 @@ int DdsEcho(const std::string& variant) {
   return 0;
 }
 
-Stats DdsPingPong(const std::string& variant, int samples, int warmup) {
-  const pid_t child = SpawnSelf({"--role", "dds-echo", "--variant", variant});
-  Stats s;
-  try {
-    Endpoint ep(FindVariant(variant), kPingTopic, kPongTopic);
-    if (!ep.WaitMatched(std::chrono::milliseconds(10000))) throw std::runtime_error("echo did not match");
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let both sides finish matching
-    stork::msg::SensorData ping, pong;
-    ping.imu().orientation().w(1.0);
-    std::vector<double> rtt;
-    std::size_t lost = 0;
+/// The pinging side of the DDS ping-pong for one variant; the echo is a child process.
+class DdsPinger {
+ public:
+  explicit DdsPinger(const std::string& variant)
+      : child_(SpawnSelf({"--role", "dds-echo", "--variant", variant})) {
+    try {
+      ep_ = std::make_unique<Endpoint>(ProcessParticipant(), FindVariant(variant), std::string(kPingTopic) + "_" + variant,
+                                       std::string(kPongTopic) + "_" + variant);
+      if (!ep_->WaitMatched(std::chrono::milliseconds(10000))) throw std::runtime_error("echo did not match");
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let both sides finish matching
+    } catch (...) {
+      ep_.reset();
+      StopChild(child_);
+      throw;
+    }
+    ping_.imu().orientation().w(1.0);
+  }
+  ~DdsPinger() {
+    ep_.reset();
+    StopChild(child_);
+  }
+
+  void Block(int n, int skip, std::vector<double>& rtt, std::size_t& lost) {
     std::int64_t next = stork::dds::SteadyNowNs();
-    for (int i = 0; i < samples + warmup && !g_stop; ++i) {
+    for (int i = 0; i < n && !g_stop; ++i, ++seq_) {
       next += 1'000'000;
       SleepUntil(next);
-      ping.header().tick(static_cast<std::uint64_t>(i));
+      ping_.header().tick(seq_);
       const std::int64_t t0 = stork::dds::SteadyNowNs();
-      ep.Write(ping);
+      ep_->Write(ping_);
       bool got = false;
-      while (ep.WaitTake(pong, std::chrono::milliseconds(50))) {
-        if (pong.header().tick() == static_cast<std::uint64_t>(i)) {
+      while (ep_->WaitTake(pong_, std::chrono::milliseconds(50))) {
+        if (pong_.header().tick() == seq_) {
           got = true;
           break;
         }
@@ -411,17 +449,41 @@ Stats DdsPingPong(const std::string& variant, int samples, int warmup) {
       const std::int64_t t1 = stork::dds::SteadyNowNs();
       if (!got) {
         ++lost;
-        continue;
+      } else if (i >= skip) {
+        rtt.push_back((t1 - t0) / 1e3);
       }
-      if (i >= warmup) rtt.push_back((t1 - t0) / 1e3);
     }
-    s = Summarise(std::move(rtt), lost);
-  } catch (...) {
-    StopChild(child);
-    throw;
   }
-  StopChild(child);
-  return s;
+
+ private:
+  pid_t child_;
+  std::unique_ptr<Endpoint> ep_;
+  stork::msg::SensorData ping_, pong_;
+  std::uint64_t seq_ = 0;
+};
+
+/// UDP and every DDS variant in alternating blocks of 250 round trips, so all of them see the
+/// same machine load (other processes share the 2 cores). Every variant has its own echo process
+/// and topics; they all exist for the whole measurement. Returns UDP's stats and one per variant.
+Stats Interleaved(UdpPinger& udp, const std::vector<std::string>& variants, int samples, int warmup,
+                  std::vector<Stats>& dds_stats) {
+  std::vector<std::unique_ptr<DdsPinger>> dds;
+  for (const auto& v : variants) dds.push_back(std::make_unique<DdsPinger>(v));
+  constexpr int kBlock = 250;
+  std::vector<double> u;
+  std::vector<std::vector<double>> d(variants.size());
+  std::size_t ul = 0;
+  std::vector<std::size_t> dl(variants.size(), 0);
+  udp.Block(warmup, warmup, u, ul);
+  for (std::size_t i = 0; i < dds.size(); ++i) dds[i]->Block(warmup, warmup, d[i], dl[i]);
+  for (int done = 0; done < samples && !g_stop; done += kBlock) {
+    const int n = std::min(kBlock, samples - done);
+    udp.Block(n + 5, 5, u, ul);  // the first few after a switch are discarded
+    for (std::size_t i = 0; i < dds.size(); ++i) dds[i]->Block(n + 5, 5, d[i], dl[i]);
+  }
+  dds_stats.clear();
+  for (std::size_t i = 0; i < dds.size(); ++i) dds_stats.push_back(Summarise(std::move(d[i]), dl[i]));
+  return Summarise(std::move(u), ul);
 }
 
 void Print(const std::string& what, const Stats& s) {
@@ -456,29 +518,36 @@ int main(int argc, char** argv) {
   stork::log::Init("bench_dds", "warn");
   try {
     if (role == "udp-echo") return UdpEcho(port, size);
-    if (role == "dds-echo") return DdsEcho(variant);
+    if (role == "dds-echo") {
+      const int rc = DdsEcho(variant);
+      g_participant.reset();
+      return rc;
+    }
 
     stork::msg::SensorData probe;
     const std::size_t msg_size = stork::msg::SensorData::getCdrSerializedSize(probe) + 4;  // + encapsulation
     std::printf("round trip of a %zu-byte SensorData between two processes, %d samples at 1 kHz\n",
                 msg_size, samples);
-    const Stats udp = UdpPingPong(samples, warmup, msg_size);
+    UdpPinger udp_pinger(msg_size);
+    std::vector<std::string> variants = {"stork"};
+    for (const auto& v : LeverVariants()) {
+      if (v.name != "stork" && (levers || v.name == only)) variants.push_back(v.name);
+    }
+    std::vector<Stats> all;
+    const Stats udp = Interleaved(udp_pinger, variants, samples, warmup, all);
+    const Stats& dds = all.front();
     Print("raw UDP loopback", udp);
-    const Stats dds = DdsPingPong("stork", samples, warmup);
     Print("Fast DDS, Stork realtime profile", dds);
     std::printf("ratio dds/udp p50: %.2f (target <= 2.5)\n", dds.p50 / udp.p50);
 
     std::map<std::string, double> figures = {
         {"dds_rtt_us_p50", dds.p50}, {"dds_rtt_us_p99", dds.p99}, {"udp_rtt_us_p50", udp.p50},
         {"udp_rtt_us_p99", udp.p99}, {"dds_udp_rtt_ratio_p50", dds.p50 / udp.p50}};
-    if (levers || !only.empty()) {
-      for (const auto& v : LeverVariants()) {
-        if (v.name == "stork" || (!only.empty() && v.name != only)) continue;
-        const Stats s = DdsPingPong(v.name, samples, warmup);
-        Print("Fast DDS, " + v.name, s);
-        figures["dds_lever_" + v.name + "_rtt_us_p50"] = s.p50;
-        figures["dds_lever_" + v.name + "_rtt_us_p99"] = s.p99;
-      }
+    for (std::size_t i = 1; i < variants.size(); ++i) {
+      const Stats& vd = all[i];
+      Print("Fast DDS, " + variants[i], vd);
+      figures["dds_lever_" + variants[i] + "_rtt_us_p50"] = vd.p50;
+      figures["dds_lever_" + variants[i] + "_rtt_us_p99"] = vd.p99;
     }
     if (!json.empty()) {
       std::ofstream f(json);
@@ -493,6 +562,7 @@ int main(int argc, char** argv) {
       f << "\n}\n";
       if (!f) throw std::runtime_error("cannot write " + json);
     }
+    g_participant.reset();
     return (dds.n > 0 && udp.n > 0) ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_dds: %s\n", e.what());

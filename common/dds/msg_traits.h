@@ -28,11 +28,11 @@ struct MsgTraits;
   }
 
 STORK_DDS_MSG_TRAITS(SensorData, kSensorDataTopic, Flow::kStream);
-STORK_DDS_MSG_TRAITS(GroundTruth, kGroundTruthTopic, Flow::kStream);
+STORK_DDS_MSG_TRAITS(GroundTruth, kGroundTruthTopic, Flow::kMonitor);
 STORK_DDS_MSG_TRAITS(JointCommand, kJointCommandTopic, Flow::kStream);
 STORK_DDS_MSG_TRAITS(RobotState, kRobotStateTopic, Flow::kStream);
 STORK_DDS_MSG_TRAITS(SwingPlan, kSwingPlanTopic, Flow::kStream);
-STORK_DDS_MSG_TRAITS(WbcDiagnostics, kWbcDiagnosticsTopic, Flow::kStream);
+STORK_DDS_MSG_TRAITS(WbcDiagnostics, kWbcDiagnosticsTopic, Flow::kMonitor);
 STORK_DDS_MSG_TRAITS(Disturbance, kDisturbanceTopic, Flow::kEvent);
 STORK_DDS_MSG_TRAITS(DisturbanceReport, kDisturbanceReportTopic, Flow::kEvent);
 

@@ -36,21 +36,27 @@ std::string ParticipantProfile(Mode mode) {
   return std::string("stork_participant_") + ModeName(mode);
 }
 
-std::string WriterProfile(Mode mode, Flow flow) {
-  if (flow == Flow::kEvent) return "stork_event_writer";
-  return std::string("stork_") + ModeName(mode) + "_stream_writer";
+namespace {
+
+// Lockstep delivers every sample of every per-tick stream, so monitor streams share the stream
+// profile there; in realtime they differ by the coarse deadline alarm (stork_qos.xml).
+std::string Profile(Mode mode, Flow flow, const char* endpoint) {
+  if (flow == Flow::kEvent) return std::string("stork_event_") + endpoint;
+  const char* family = (flow == Flow::kMonitor && mode == Mode::kRealtime) ? "monitor" : "stream";
+  return std::string("stork_") + ModeName(mode) + "_" + family + "_" + endpoint;
 }
 
-std::string ReaderProfile(Mode mode, Flow flow) {
-  if (flow == Flow::kEvent) return "stork_event_reader";
-  return std::string("stork_") + ModeName(mode) + "_stream_reader";
-}
+}  // namespace
+
+std::string WriterProfile(Mode mode, Flow flow) { return Profile(mode, flow, "writer"); }
+
+std::string ReaderProfile(Mode mode, Flow flow) { return Profile(mode, flow, "reader"); }
 
 std::vector<std::string> AllProfileNames() {
   std::set<std::string> names;
   for (Mode m : {Mode::kLockstep, Mode::kRealtime}) {
     names.insert(ParticipantProfile(m));
-    for (Flow f : {Flow::kStream, Flow::kEvent}) {
+    for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent}) {
       names.insert(WriterProfile(m, f));
       names.insert(ReaderProfile(m, f));
     }

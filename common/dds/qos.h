@@ -16,7 +16,8 @@ enum class Mode {
 
 /// Kind of data flow, which decides the profile family.
 enum class Flow {
-  kStream,  ///< one sample per control tick (SensorData, GroundTruth, JointCommand, ...)
+  kStream,   ///< control path, one sample per tick (SensorData, JointCommand, RobotState, SwingPlan)
+  kMonitor,  ///< evaluation/diagnostics, one sample per tick (GroundTruth, WbcDiagnostics)
   kEvent,   ///< rare requests and reports (Disturbance, DisturbanceReport); same in both modes
 };
 

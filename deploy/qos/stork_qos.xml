@@ -5,8 +5,10 @@
 
   Profiles
     stork_participant_lockstep / _realtime   participants (short lease: a killed peer unmatches in ~2 s)
-    stork_lockstep_stream_writer / _reader   per-tick streams in lockstep: every sample delivered
-    stork_realtime_stream_writer / _reader   per-tick streams in realtime: newest sample only
+    stork_lockstep_stream_writer / _reader   per-tick streams in lockstep (control and monitor):
+                                             every sample delivered
+    stork_realtime_stream_writer / _reader   per-tick control streams in realtime: newest sample only
+    stork_realtime_monitor_writer / _reader  per-tick evaluation streams in realtime (+ 5 ms deadline)
     stork_event_writer / _reader             disturbance requests and reports (both modes)
 
   Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
@@ -87,9 +89,46 @@
     </data_reader>
 
     <!-- Realtime: every process works on the newest sample; an old one is worth nothing, so no
-         retransmission (BEST_EFFORT) and a one-deep history. 5 ms deadline = coarse alarm (5 missed
-         ticks); the per-tick staleness is measured by the application watchdog. -->
+         retransmission (BEST_EFFORT) and a one-deep history. No DDS deadline on these control-path
+         streams: Fast DDS re-arms the deadline timer on every sample, which costs a wake-up of its
+         event thread per message (+50 us round trip here, docs/dds.md); per-tick staleness is
+         measured by the application watchdog (common/dds/watchdog.h) instead. Liveliness is free. -->
     <data_writer profile_name="stork_realtime_stream_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>25000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="stork_realtime_stream_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- Realtime monitor streams (GroundTruth, WbcDiagnostics): off the control path, so they carry
+         the coarse DDS deadline alarm: 5 ms = five missed ticks (1 ms deadlines misfire in Fast DDS
+         2.9.1: whole-millisecond granularity, fired early). -->
+    <data_writer profile_name="stork_realtime_monitor_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
@@ -107,7 +146,7 @@
       </qos>
     </data_writer>
 
-    <data_reader profile_name="stork_realtime_stream_reader">
+    <data_reader profile_name="stork_realtime_monitor_reader">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>

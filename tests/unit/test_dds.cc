@@ -77,7 +77,13 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
     CHECK(w.history().depth == 1);
     CHECK(w.data_sharing().kind() == fdds::AUTO);
     CHECK(w.publish_mode().kind == fdds::SYNCHRONOUS_PUBLISH_MODE);
-    CHECK(w.deadline().period.to_ns() >= 5'000'000);  // >= 5 ms: coarse alarm only
+    CHECK(w.deadline().period == eprosima::fastrtps::c_TimeInfinite);  // watchdog instead
+    fdds::DataReaderQos m;
+    REQUIRE(p.subscriber()->get_datareader_qos_from_profile(
+                stork::dds::ReaderProfile(stork::dds::Mode::kRealtime, stork::dds::Flow::kMonitor),
+                m) == ReturnCode_t::RETCODE_OK);
+    CHECK(m.deadline().period.to_ns() >= 5'000'000);  // >= 5 ms: coarse alarm only
+    CHECK(m.reliability().kind == fdds::BEST_EFFORT_RELIABILITY_QOS);
   }
   SECTION("lockstep streams deliver every sample") {
     fdds::DataReaderQos r;
