@@ -9,7 +9,7 @@ contact:                 # contact from the F/T normal force (z of the foot fram
   off_force: 20.0        # leave contact below this normal force [N], < on_force
 
 kalman:                  # linear KF over [p_WT, v_WT, p_sole_left, p_sole_right] in W
-  acceleration_process: 0.5    # base acceleration model error, white-noise density [m/s^2/sqrt(Hz)]
+  acceleration_process: 0.1    # base acceleration model error, white-noise density [m/s^2/sqrt(Hz)]
   position_process: 0.001      # extra base-position random walk [m/sqrt(s)]
   stance_foot_process: 0.001   # random walk of a sole in contact [m/sqrt(s)]
   swing_foot_process: 10.0     # random walk of a sole not in contact (it is free) [m/sqrt(s)]

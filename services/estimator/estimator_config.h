@@ -20,7 +20,7 @@ struct ContactConfig {
 /// integrated-acceleration form for the base); measurement noises are standard deviations of one
 /// sample at the control rate.
 struct KalmanConfig {
-  double acceleration_process = 0.5;  ///< base acceleration model error [m/s^2/sqrt(Hz)]
+  double acceleration_process = 0.1;  ///< base acceleration model error [m/s^2/sqrt(Hz)]
   double position_process = 0.001;    ///< extra base position random walk [m/sqrt(s)]
   double stance_foot_process = 0.001; ///< sole of a foot in contact [m/sqrt(s)]
   double swing_foot_process = 10.0;   ///< sole of a foot not in contact [m/sqrt(s)]
