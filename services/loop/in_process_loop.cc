@@ -1,0 +1,294 @@
+#include "in_process_loop.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "estimator_config.h"
+#include "planner_config.h"
+
+namespace stork::loop {
+namespace {
+
+std::string Join(const std::string& dir, const std::string& file) {
+  return dir.empty() ? file : dir + "/" + file;
+}
+
+double Percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0.0;
+  const std::size_t k =
+      std::min(v.size() - 1, static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size()))));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
+
+}  // namespace
+
+std::string LoopSummary::ToJson() const {
+  std::ostringstream o;
+  o.precision(9);
+  o << "{\n"
+    << "  \"survived\": " << (survived ? "true" : "false") << ",\n"
+    << "  \"failure\": \"" << failure << "\",\n"
+    << "  \"failure_time\": " << failure_time << ",\n"
+    << "  \"one_foot_time\": " << one_foot_time << ",\n"
+    << "  \"hold_time\": " << hold_time << ",\n"
+    << "  \"max_com_error_hold\": " << max_com_error_hold << ",\n"
+    << "  \"impulse\": " << impulse << ",\n"
+    << "  \"peak_force\": " << peak_force << ",\n"
+    << "  \"contact_time\": " << contact_time << ",\n"
+    << "  \"max_com_excursion\": " << max_com_excursion << ",\n"
+    << "  \"recovery_time\": " << recovery_time << ",\n"
+    << "  \"simulated_s\": " << simulated << ",\n"
+    << "  \"wall_s\": " << wall << ",\n"
+    << "  \"rtf\": " << rtf << ",\n"
+    << "  \"wbc_us_p50\": " << wbc_us_p50 << ",\n"
+    << "  \"wbc_us_p99\": " << wbc_us_p99 << ",\n"
+    << "  \"wbc_us_p999\": " << wbc_us_p999 << ",\n"
+    << "  \"wbc_us_max\": " << wbc_us_max << ",\n"
+    << "  \"mpc_us_p50\": " << mpc_us_p50 << ",\n"
+    << "  \"mpc_us_p99\": " << mpc_us_p99 << ",\n"
+    << "  \"mpc_us_max\": " << mpc_us_max << ",\n"
+    << "  \"safe_ticks\": " << safe_ticks << ",\n"
+    << "  \"level1_failures\": " << level1_failures << ",\n"
+    << "  \"rejected_commands\": " << rejected_commands << ",\n"
+    << "  \"clipped_commands\": " << clipped_commands << "\n"
+    << "}\n";
+  return o.str();
+}
+
+wbc::SwingReference SampleSwingPlan(const planner::SwingPlanResult& plan, double lookahead) {
+  wbc::SwingReference r;
+  if (plan.horizon <= 0 || plan.dt <= 0.0) return r;
+  // Entry k is the state at (k+1) dt; acceleration k acts over [k dt, (k+1) dt]. Back out the
+  // state at t_0 from entry 0, then step through the segments.
+  const double dt = plan.dt;
+  const Eigen::Vector3d a0 = plan.swing_acceleration.col(0);
+  Eigen::Vector3d v = plan.swing_velocity.col(0) - a0 * dt;
+  Eigen::Vector3d p = plan.swing_position.col(0) - v * dt - 0.5 * a0 * dt * dt;
+  double t = std::clamp(lookahead, 0.0, dt * plan.horizon);
+  int k = 0;
+  while (t >= dt && k + 1 < plan.horizon) {
+    p = plan.swing_position.col(k);
+    v = plan.swing_velocity.col(k);
+    t -= dt;
+    ++k;
+  }
+  const Eigen::Vector3d a = plan.swing_acceleration.col(std::min(k, plan.horizon - 1));
+  r.p = p + v * t + 0.5 * a * t * t;
+  r.v = v + a * t;
+  r.a = a;
+  return r;
+}
+
+double BisectMass(double lo, double hi, double tolerance,
+                  const std::function<bool(double)>& survives) {
+  if (!survives(lo)) return lo - 1.0;
+  if (survives(hi)) return hi;
+  while (hi - lo > tolerance) {
+    const double mid = 0.5 * (lo + hi);
+    if (survives(mid)) {
+      lo = mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
+
+InProcessLoop::InProcessLoop(const LoopOptions& options) : options_(options) {
+  const std::string& dir = options_.config_dir;
+  sim_config_ = sim::LoadSimConfig(Join(dir, "sim.yaml"));
+  sim_ = std::make_unique<sim::Simulator>(sim_config_);
+
+  estimator::EstimatorFileConfig est = estimator::LoadEstimatorConfig(Join(dir, "estimator.yaml"));
+  estimator_model_ = dyn::LoadUrdfModel(est.urdf_path, {kJointNames.begin(), kJointNames.end()});
+  estimator_ = std::make_unique<estimator::Estimator>(est.estimator, estimator_model_);
+
+  wbc::WbcConfig wcfg;
+  if (options_.wbc_config) {
+    wcfg = *options_.wbc_config;
+  } else if (FileExists(Join(dir, "wbc.yaml"))) {
+    wcfg = wbc::LoadWbcConfig(Join(dir, "wbc.yaml"));
+  } else {
+    wcfg = wbc::DefaultWbcConfig(sim_config_.urdf_path);
+  }
+  wcfg.scheme = options_.scheme;
+  wbc_ = std::make_unique<wbc::WholeBodyController>(wcfg);
+
+  if (options_.scheme == wbc::Scheme::kTpmpc) {
+    planner::PlannerConfig pcfg = options_.planner_config
+                                      ? *options_.planner_config
+                                      : planner::LoadPlannerConfig(Join(dir, "planner.yaml"));
+    // The planner's CoM reference must be the WBC's: the same stance foot and CoM target.
+    const double side = wcfg.stand.stance == Foot::kLeft ? 1.0 : -1.0;
+    pcfg.tpmpc.stance = wcfg.stand.stance;
+    pcfg.reference.sole_centre_in_foot =
+        Eigen::Vector3d(wcfg.contact.sole_centre_x + wcfg.stand.com_offset.x(),
+                        -side * wcfg.stand.com_offset.y(), -wcfg.contact.sole_depth);
+    pcfg.reference.com_height = wcfg.stand.com_offset.z();
+    planner_ = std::make_unique<planner::SwingPlanner>(pcfg);
+  }
+}
+
+InProcessLoop::~InProcessLoop() = default;
+
+LoopSummary InProcessLoop::Run() {
+  LoopSummary sum;
+  sim_->Reset();
+  estimator_->Reset();
+  wbc_->Reset();
+  const double period = sim_config_.control_period;
+  const auto n_ticks = static_cast<std::uint64_t>(std::llround(options_.duration / period));
+  std::vector<double> wbc_us, mpc_us;
+  wbc_us.reserve(n_ticks);
+  mpc_us.reserve(n_ticks);
+  commands_.clear();
+  if (record_commands_) commands_.reserve(n_ticks);
+
+  std::ofstream csv;
+  if (!options_.csv_path.empty()) {
+    csv.open(options_.csv_path);
+    if (!csv) throw std::runtime_error("cannot write " + options_.csv_path);
+    csv << "t,phase,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,swing_x,swing_y,swing_z,"
+           "swing_ref_x,swing_ref_y,swing_ref_z,L_x,L_y,L_z,mpc_us,wbc_us,l1,l2,l3,plan_used,"
+           "normal_left,normal_right,torso_tilt,excursion,res1,res2,res3,torso_err_x,torso_err_y,"
+           "torso_err_z,q0,q1,q2,q3,q4,q5,q6,q7,q8,q9\n";
+    csv.precision(6);
+  }
+
+  const double lookahead = wbc_->config().plan_lookahead;
+  bool ball_started = false;
+  double last_out_of_band = -1.0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double hold_start = wbc_->stand().hold_start_time();
+  for (std::uint64_t k = 0; k < n_ticks; ++k) {
+    const double t = sim_->time();
+    if (options_.ball && !ball_started && t >= options_.hit_time) {
+      sim::BallSpec spec;
+      spec.mass = options_.ball_mass;
+      spec.from = options_.ball_from;
+      const sim::DisturbanceOutcome o = sim_->StartBall(spec);
+      if (o.state == sim::DisturbanceState::kRejected) {
+        throw std::runtime_error("ball rejected: " + o.message);
+      }
+      ball_started = true;
+    }
+    // SensorData k -> RobotState k.
+    const SensorSample& sense = sim_->Sense();
+    const sim::GroundTruthSample& truth = sim_->Truth();
+    const estimator::RobotStateEstimate& est =
+        options_.kalman_filter ? estimator_->Update(sense)
+                               : estimator_->UpdatePerfect(truth.state, sense);
+    // -> SwingPlan k.
+    const planner::SwingPlanResult* plan = nullptr;
+    wbc::SwingReference ref;
+    double mpc_time = 0.0;
+    if (planner_) {
+      planner::PlannerInput in;
+      in.state = est.state;
+      in.foot_contact = est.foot_contact;
+      in.com_position = est.com_position;
+      plan = &planner_->Step(in);
+      mpc_time = plan->solve_time_us;
+      if (planner_->phase() == planner::StancePhase::kHold) mpc_us.push_back(mpc_time);
+      if (plan->valid) {
+        ref = SampleSwingPlan(*plan, lookahead);
+      } else {
+        plan = nullptr;
+      }
+    }
+    // -> JointCommand k, applied at tick k.
+    const wbc::WbcOutput& out = wbc_->Step(est.state, plan ? &ref : nullptr, !est.valid);
+    wbc_us.push_back(out.solve_time_us);
+    if (out.safe_mode) ++sum.safe_ticks;
+    if (out.level1_failed) ++sum.level1_failures;
+    if (record_commands_) commands_.push_back(out.command.torque);
+    sim_->ApplyCommand(out.command);
+
+    // Bookkeeping on the exact state.
+    if (truth.one_foot_phase && sum.one_foot_time < 0.0) sum.one_foot_time = t;
+    if (truth.one_foot_phase) sum.hold_time += period;
+    const std::optional<sim::DisturbanceOutcome>& dist = sim_->CurrentDisturbance();
+    const bool hit = dist && dist->contact_start_time >= 0.0;
+    if (out.phase == wbc::StandPhase::kHold && t > hold_start + 1.0 && !hit) {
+      sum.max_com_error_hold =
+          std::max(sum.max_com_error_hold, (out.com_target - truth.com_position).norm());
+    }
+    if (hit) {
+      sum.max_com_excursion = std::max(sum.max_com_excursion, truth.com_excursion);
+      if (truth.com_excursion > 0.01) last_out_of_band = t;
+    }
+    if (csv) {
+      csv << t << ',' << static_cast<int>(out.phase) << ',' << truth.com_position.x() << ','
+          << truth.com_position.y() << ',' << truth.com_position.z() << ',' << out.com_target.x()
+          << ',' << out.com_target.y() << ',' << out.com_target.z() << ','
+          << out.swing_position.x() << ',' << out.swing_position.y() << ','
+          << out.swing_position.z() << ',' << out.swing_target.x() << ',' << out.swing_target.y()
+          << ',' << out.swing_target.z() << ',' << truth.centroidal_angular_momentum.x() << ','
+          << truth.centroidal_angular_momentum.y() << ',' << truth.centroidal_angular_momentum.z()
+          << ',' << mpc_time << ',' << out.solve_time_us << ','
+          << static_cast<int>(out.level_status[0]) << ',' << static_cast<int>(out.level_status[1])
+          << ',' << static_cast<int>(out.level_status[2]) << ',' << out.plan_used << ','
+          << truth.foot_normal_force[0] << ',' << truth.foot_normal_force[1] << ','
+          << truth.torso_tilt << ',' << truth.com_excursion << ',' << out.level_residual[0] << ','
+          << out.level_residual[1] << ',' << out.level_residual[2] << ','
+          << out.torso_error.x() << ',' << out.torso_error.y() << ',' << out.torso_error.z();
+      for (int j = 0; j < kNumJoints; ++j) csv << ',' << truth.state.joint_position[j];
+      csv << '\n';
+    }
+    sim_->Step();
+    if (options_.stop_on_failure && !sim_->verdict().alive) break;
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  sum.simulated = sim_->time();
+  sum.wall = wall;
+  sum.rtf = wall > 0.0 ? sum.simulated / wall : 0.0;
+
+  const sim::Verdict& verdict = sim_->verdict();
+  sum.survived = verdict.alive;
+  sum.failure = sim::ToString(verdict.failure);
+  sum.failure_time = verdict.failure_time;
+  if (const auto& dist = sim_->CurrentDisturbance()) {
+    sum.impulse = dist->impulse_norm;
+    sum.peak_force = dist->peak_force;
+    sum.contact_time = dist->contact_start_time;
+    if (dist->done && !dist->survived) {
+      sum.survived = false;
+      if (sum.failure == "none") sum.failure = sim::ToString(dist->failure);
+    }
+    if (dist->contact_start_time >= 0.0 && last_out_of_band >= 0.0) {
+      sum.recovery_time = last_out_of_band + period - dist->contact_start_time;
+    } else if (dist->contact_start_time >= 0.0) {
+      sum.recovery_time = 0.0;
+    }
+  } else if (options_.ball) {
+    sum.survived = false;
+    sum.failure = verdict.alive ? "ball_not_released" : sum.failure;
+  }
+  // The stance itself must be reached.
+  if (sum.one_foot_time < 0.0 && sum.survived) {
+    sum.survived = false;
+    sum.failure = "no_one_foot_stance";
+  }
+  const auto& gt = sim_->Truth();
+  sum.rejected_commands = gt.rejected_commands;
+  sum.clipped_commands = gt.clipped_commands;
+  sum.wbc_us_p50 = Percentile(wbc_us, 0.5);
+  sum.wbc_us_p99 = Percentile(wbc_us, 0.99);
+  sum.wbc_us_p999 = Percentile(wbc_us, 0.999);
+  sum.wbc_us_max = wbc_us.empty() ? 0.0 : *std::max_element(wbc_us.begin(), wbc_us.end());
+  sum.mpc_us_p50 = Percentile(mpc_us, 0.5);
+  sum.mpc_us_p99 = Percentile(mpc_us, 0.99);
+  sum.mpc_us_max = mpc_us.empty() ? 0.0 : *std::max_element(mpc_us.begin(), mpc_us.end());
+  return sum;
+}
+
+}  // namespace stork::loop

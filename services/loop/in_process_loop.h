@@ -1,0 +1,94 @@
+#pragma once
+// The in-process closed loop: simulator core -> estimator core -> planner core -> WBC core, one
+// call each per 1 ms tick, in exactly the order of the DDS lockstep pipeline:
+//   SensorData k -> RobotState k -> SwingPlan k -> JointCommand k, applied at tick k.
+// No middleware; deterministic (same options, same command stream).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "estimator.h"
+#include "sim/simulator.h"
+#include "swing_planner.h"
+#include "whole_body_controller.h"
+
+namespace stork::loop {
+
+struct LoopOptions {
+  std::string config_dir = "deploy/config";  ///< sim.yaml, estimator.yaml, planner.yaml, wbc.yaml
+  wbc::Scheme scheme = wbc::Scheme::kTpmpc;
+  bool kalman_filter = false;   ///< false: perfect state (ground truth through the estimator)
+  bool ball = false;            ///< release a ball at hit_time
+  double ball_mass = 9.0;       ///< [kg]
+  sim::BallFrom ball_from = sim::BallFrom::kFront;
+  double hit_time = 6.0;        ///< ball release time [s] (it hits about 0.5 s later)
+  double duration = 10.0;       ///< simulated time [s]
+  bool stop_on_failure = true;  ///< end the run at the first failed survival criterion
+  bool sensor_noise = true;     ///< with the KF: keep sim.yaml's noise (false: zero it)
+  std::string csv_path;         ///< per-tick traces if not empty
+  /// Overrides applied after loading the files (for sweeps and tests).
+  std::optional<wbc::WbcConfig> wbc_config;
+  std::optional<planner::PlannerConfig> planner_config;
+};
+
+struct LoopSummary {
+  bool survived = false;        ///< alive at the end (and the ball, if any, survived)
+  std::string failure = "none";  ///< first failed survival criterion
+  double failure_time = -1.0;   ///< [s]
+  double one_foot_time = -1.0;  ///< first tick of the simulator's one-foot phase [s]
+  double hold_time = 0.0;       ///< time in the one-foot phase [s]
+  double max_com_error_hold = 0.0;  ///< max |CoM target - CoM| over the hold, 1 s after it starts [m]
+  double impulse = 0.0;         ///< ball impulse delivered [N s]
+  double peak_force = 0.0;      ///< [N]
+  double contact_time = -1.0;   ///< ball contact start [s]
+  double max_com_excursion = 0.0;  ///< horizontal CoM distance from the pre-hit CoM [m]
+  double recovery_time = -1.0;  ///< from contact until the CoM stays within 1 cm of pre-hit [s]
+  double simulated = 0.0;       ///< [s]
+  double wall = 0.0;            ///< [s]
+  double rtf = 0.0;             ///< simulated / wall
+  double wbc_us_p50 = 0, wbc_us_p99 = 0, wbc_us_p999 = 0, wbc_us_max = 0;
+  double mpc_us_p50 = 0, mpc_us_p99 = 0, mpc_us_max = 0;
+  std::uint64_t safe_ticks = 0;      ///< WBC ticks in safe mode
+  std::uint64_t level1_failures = 0;
+  std::uint64_t rejected_commands = 0;
+  std::uint64_t clipped_commands = 0;
+  std::string ToJson() const;
+};
+
+class InProcessLoop {
+ public:
+  explicit InProcessLoop(const LoopOptions& options);
+  ~InProcessLoop();
+
+  /// Runs from the double-support start for options.duration.
+  LoopSummary Run();
+  /// The command stream of the last Run (one torque vector per tick), for determinism tests.
+  const std::vector<JointVector>& commands() const { return commands_; }
+  void set_record_commands(bool on) { record_commands_ = on; }
+
+ private:
+  LoopOptions options_;
+  sim::SimConfig sim_config_;
+  std::unique_ptr<sim::Simulator> sim_;
+  std::unique_ptr<estimator::Estimator> estimator_;
+  std::unique_ptr<planner::SwingPlanner> planner_;
+  std::unique_ptr<wbc::WholeBodyController> wbc_;
+  dyn::Model estimator_model_;
+  bool record_commands_ = false;
+  std::vector<JointVector> commands_;
+};
+
+/// The swing reference at `lookahead` seconds into a plan (constant-acceleration segments).
+wbc::SwingReference SampleSwingPlan(const planner::SwingPlanResult& plan, double lookahead);
+
+/// Largest ball mass in [lo, hi] that `survives(mass)` accepts, by bisection to `tolerance`;
+/// assumes monotonic survival. Returns lo - 1 if lo is not survived.
+double BisectMass(double lo, double hi, double tolerance, const std::function<bool(double)>& survives);
+
+}  // namespace stork::loop

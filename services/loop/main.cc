@@ -1,0 +1,107 @@
+// stork-loop: the whole balance stack in one process (simulator, estimator, planner, WBC cores),
+// ticked in the order of the DDS lockstep pipeline. For sweeps, experiments and tests.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "in_process_loop.h"
+
+namespace {
+
+int DoMain(int argc, char** argv) {
+  CLI::App app{"stork-loop: simulator -> estimator -> TP-MPC -> WBC in one process, 1 kHz lockstep"};
+  std::string scheme = "tpmpc", estimator = "perfect", from = "front";
+  stork::loop::LoopOptions opt;
+  double mass = 0.0;
+  std::string json, csv;
+  double bisect_lo = 0.0, bisect_hi = 0.0, bisect_tol = 0.25;
+  app.add_option("--scheme", scheme, "tpmpc | wbc-only")
+      ->check(CLI::IsMember({"tpmpc", "wbc-only"}))->capture_default_str();
+  app.add_option("--estimator", estimator, "kf | perfect")
+      ->check(CLI::IsMember({"kf", "perfect"}))->capture_default_str();
+  app.add_option("--ball-mass", mass, "ball mass [kg]; 0 = no ball")->check(CLI::NonNegativeNumber);
+  app.add_option("--from", from, "ball direction: front | side")
+      ->check(CLI::IsMember({"front", "side"}))->capture_default_str();
+  app.add_option("--hit-time", opt.hit_time, "ball release time [s] (contact ~0.5 s later)")
+      ->capture_default_str();
+  app.add_option("--duration", opt.duration, "simulated time [s]")->capture_default_str();
+  app.add_option("--config-dir", opt.config_dir, "folder of sim/estimator/planner/wbc.yaml")
+      ->capture_default_str();
+  app.add_option("--json", json, "write the summary (JSON) here");
+  app.add_option("--csv", csv, "write per-tick traces (CSV) here");
+  app.add_flag("--no-stop", [&](std::int64_t) { opt.stop_on_failure = false; },
+               "keep simulating after a failure");
+  app.add_option("--bisect-lo", bisect_lo, "bisect the largest survived ball mass from here [kg]");
+  app.add_option("--bisect-hi", bisect_hi, "... to here [kg]");
+  app.add_option("--bisect-tol", bisect_tol, "... to this tolerance [kg]")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  opt.scheme = stork::wbc::ParseScheme(scheme);
+  opt.kalman_filter = estimator == "kf";
+  opt.ball_from = from == "side" ? stork::sim::BallFrom::kSide : stork::sim::BallFrom::kFront;
+  opt.ball = mass > 0.0;
+  opt.ball_mass = mass;
+  opt.csv_path = csv;
+
+  if (bisect_hi > bisect_lo && bisect_lo > 0.0) {
+    opt.ball = true;
+    opt.csv_path.clear();
+    stork::loop::InProcessLoop loop(opt);
+    stork::loop::LoopOptions o2 = opt;
+    double last_impulse = 0.0;
+    const double best = stork::loop::BisectMass(bisect_lo, bisect_hi, bisect_tol, [&](double m) {
+      stork::loop::LoopOptions o = opt;
+      o.ball_mass = m;
+      stork::loop::InProcessLoop l(o);
+      const stork::loop::LoopSummary s = l.Run();
+      std::printf("  mass %.3f kg: %s (%s), impulse %.3f N s, excursion %.3f m\n", m,
+                  s.survived ? "survived" : "failed", s.failure.c_str(), s.impulse,
+                  s.max_com_excursion);
+      std::fflush(stdout);
+      if (s.survived) last_impulse = s.impulse;
+      return s.survived;
+    });
+    o2.ball_mass = best;
+    stork::loop::InProcessLoop l(o2);
+    const stork::loop::LoopSummary s = l.Run();
+    std::printf("largest survived mass: %.3f kg, impulse %.3f N s (scheme %s, from %s)\n", best,
+                s.impulse, scheme.c_str(), from.c_str());
+    if (!json.empty()) {
+      std::ofstream f(json);
+      f << "{\"scheme\": \"" << scheme << "\", \"from\": \"" << from
+        << "\", \"largest_mass\": " << best << ", \"impulse\": " << s.impulse
+        << ", \"max_com_excursion\": " << s.max_com_excursion << ", \"recovery_time\": "
+        << s.recovery_time << "}\n";
+    }
+    (void)last_impulse;
+    return 0;
+  }
+
+  stork::loop::InProcessLoop loop(opt);
+  const stork::loop::LoopSummary s = loop.Run();
+  const std::string text = s.ToJson();
+  std::cout << text;
+  if (!json.empty()) {
+    std::ofstream f(json);
+    f << text;
+    if (!f) {
+      std::cerr << "stork-loop: cannot write " << json << "\n";
+      return 1;
+    }
+  }
+  return s.survived ? 0 : 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return DoMain(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "stork-loop: " << e.what() << "\n";
+    return 1;
+  }
+}

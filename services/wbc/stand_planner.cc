@@ -1,0 +1,204 @@
+#include "stand_planner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stork::wbc {
+namespace {
+
+/// Quintic blend s(tau) with zero velocity and acceleration at both ends; tau = t / T.
+struct Blend {
+  double s = 0.0, ds = 0.0, dds = 0.0;  // [-], [1/s], [1/s^2]
+};
+
+Blend Quintic(double t, double T) {
+  Blend b;
+  if (t <= 0.0) return b;
+  if (t >= T) {
+    b.s = 1.0;
+    return b;
+  }
+  const double x = t / T;
+  const double x2 = x * x, x3 = x2 * x;
+  b.s = x3 * (10.0 - 15.0 * x + 6.0 * x2);
+  b.ds = 30.0 * x2 * (1.0 - 2.0 * x + x2) / T;
+  b.dds = 60.0 * x * (1.0 - 3.0 * x + 2.0 * x2) / (T * T);
+  return b;
+}
+
+Eigen::Vector3d LogRotation(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+Eigen::Matrix3d ExpRotation(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+}  // namespace
+
+const char* ToString(StandPhase phase) {
+  switch (phase) {
+    case StandPhase::kDoubleSupport: return "double_support";
+    case StandPhase::kShift: return "shift_com";
+    case StandPhase::kLift: return "lift_swing";
+    case StandPhase::kHold: return "one_foot";
+    case StandPhase::kSafe: return "safe";
+  }
+  return "?";
+}
+
+StandPlanner::StandPlanner(const StandConfig& stand, const ContactConfig& contact)
+    : stand_(stand),
+      contact_(contact),
+      stance_(stand.stance),
+      swing_(stand.stance == Foot::kLeft ? Foot::kRight : Foot::kLeft),
+      side_(stand.stance == Foot::kLeft ? 1.0 : -1.0) {}
+
+void StandPlanner::Reset() {
+  started_ = false;
+  lift_captured_ = false;
+  hold_captured_ = false;
+  targets_ = StandTargets{};
+}
+
+Eigen::Vector3d StandPlanner::SwingEdgePoint() const {
+  // The swing foot's inner edge faces the stance foot: +y of its frame for a left stance.
+  return {contact_.sole_centre_x, side_ * 0.5 * contact_.sole_width, -contact_.sole_depth};
+}
+
+void StandPlanner::Capture(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
+                           const Eigen::Vector3d& com, const Eigen::Matrix3d& R_WT,
+                           const JointVector& q) {
+  const int st = static_cast<int>(stance_);
+  com0_ = com;
+  R0_ = R_WT;
+  q0_ = q;
+  const Eigen::Isometry3d& X_st = X_WF[st];
+  sole_centre_ = X_st * Eigen::Vector3d(contact_.sole_centre_x, 0.0, -contact_.sole_depth);
+  // Heading of the stance foot (its x axis projected on the ground).
+  Eigen::Vector3d heading = X_st.rotation().col(0);
+  heading.z() = 0.0;
+  const double yaw_foot = std::atan2(heading.y(), heading.x());
+  const Eigen::Matrix3d R_yaw = Eigen::AngleAxisd(yaw_foot, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  // Offsets: x forward, y towards the swing side (-side_ in W), z height above the sole.
+  com_hold_ = sole_centre_ + R_yaw * Eigen::Vector3d(stand_.com_offset.x(),
+                                                     -side_ * stand_.com_offset.y(), 0.0);
+  com_hold_.z() = sole_centre_.z() + stand_.com_offset.z();
+  // Torso target: roll and yaw towards the stance side, pitch forward, about the start heading.
+  const Eigen::Matrix3d R_target =
+      R_yaw * Eigen::AngleAxisd(side_ * stand_.torso_rpy.z(), Eigen::Vector3d::UnitZ()) *
+      Eigen::AngleAxisd(stand_.torso_rpy.y(), Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(-side_ * stand_.torso_rpy.x(), Eigen::Vector3d::UnitX());
+  torso_rotvec_ = LogRotation(R0_.transpose() * R_target);
+  // Swing leg posture target (hip yaw and roll signed towards the stance side).
+  q_hold_ = q0_;
+  const int o = 5 * static_cast<int>(swing_);
+  q_hold_[o + 0] = side_ * stand_.swing_posture[0];
+  q_hold_[o + 1] = side_ * stand_.swing_posture[1];
+  q_hold_[o + 2] = stand_.swing_posture[2];
+  q_hold_[o + 3] = stand_.swing_posture[3];
+  q_hold_[o + 4] = stand_.swing_posture[4];
+  started_ = true;
+}
+
+const StandTargets& StandPlanner::Update(double t,
+                                         const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
+                                         const Eigen::Vector3d& com, const Eigen::Matrix3d& R_WT,
+                                         const JointVector& q) {
+  if (!started_) Capture(X_WF, com, R_WT, q);
+  const int st = static_cast<int>(stance_);
+  const int sw = static_cast<int>(swing_);
+  StandTargets& g = targets_;
+  const double t_shift = stand_.settle_time;
+  const double t_lift = t_shift + stand_.lift_fraction * stand_.shift_time;
+  const double t_hold = hold_start_time();
+
+  // CoM and torso: blend over the shift, then constant.
+  const Blend b = Quintic(t - t_shift, stand_.shift_time);
+  const Eigen::Vector3d dcom = com_hold_ - com0_;
+  g.com_p = com0_ + b.s * dcom;
+  g.com_v = b.ds * dcom;
+  g.com_a = b.dds * dcom;
+  g.R_torso = R0_ * ExpRotation(b.s * torso_rotvec_);
+  const Eigen::Vector3d axis_W = R0_ * torso_rotvec_;
+  g.w_torso = b.ds * axis_W;
+  g.dw_torso = b.dds * axis_W;
+  g.mode[st] = FootMode::kFlat;
+  g.min_force[st] = contact_.min_normal_force;
+  g.min_force[sw] = contact_.min_normal_force;
+
+  if (t < t_shift) {
+    g.phase = StandPhase::kDoubleSupport;
+    g.mode[sw] = FootMode::kFlat;
+    g.swing_active = false;
+    g.load_share[st] = 0.5;
+    g.load_share[sw] = 0.5;
+    g.posture = q0_;
+  } else if (t < t_lift) {
+    g.phase = StandPhase::kShift;
+    g.mode[sw] = FootMode::kEdge;
+    g.min_force[st] = std::max(contact_.min_normal_force, stand_.shift_min_stance_force);
+    g.min_force[sw] = 0.0;
+    g.swing_active = false;
+    const double share = 0.5 * (1.0 - std::min(1.0, (t - t_shift) / std::max(t_lift - t_shift, 1e-3)));
+    g.load_share[sw] = share;
+    g.load_share[st] = 1.0 - share;
+    g.posture = q0_;
+  } else {
+    if (!lift_captured_) {
+      q_lift_ = q;
+      swing_p0_ = X_WF[sw].translation();
+      R_swing0_ = X_WF[sw].rotation();
+      Eigen::Vector3d heading = X_WF[st].rotation().col(0);
+      heading.z() = 0.0;
+      const double yaw = std::atan2(heading.y(), heading.x());
+      const Eigen::Matrix3d R_yaw =
+          Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      swing_p1_ = swing_p0_ + R_yaw * Eigen::Vector3d(stand_.swing_lift.x(),
+                                                      side_ * stand_.swing_lift.y(),
+                                                      stand_.swing_lift.z());
+      lift_captured_ = true;
+    }
+    g.mode[sw] = FootMode::kSwing;
+    g.swing_active = true;
+    g.load_share[sw] = 0.0;
+    g.load_share[st] = 1.0;
+    const int o = 5 * sw;
+    if (t < t_hold) {
+      // Lift: the height follows a quintic; the posture regulariser moves the leg towards the hold
+      // posture (the horizontal position is weighted down so that it does not fight it).
+      const Blend l = Quintic(t - t_lift, stand_.lift_time);
+      const Eigen::Vector3d d = swing_p1_ - swing_p0_;
+      g.phase = StandPhase::kLift;
+      g.swing_p = swing_p0_ + l.s * d;
+      g.swing_v = l.ds * d;
+      g.swing_a = l.dds * d;
+      g.R_swing = R_swing0_;
+      g.swing_weight = Eigen::Vector3d::Ones();
+      g.posture = q_lift_;
+      g.posture.segment<5>(o) += l.s * (q_hold_.segment<5>(o) - q_lift_.segment<5>(o));
+    } else {
+      // Hold: the swing reference is where the foot is when the hold starts (the paper's
+      // "initial value" of the WBC-only baseline).
+      if (!hold_captured_) {
+        swing_p1_ = X_WF[sw].translation();
+        R_swing0_ = X_WF[sw].rotation();
+        q_lift_.segment<5>(o) = q_hold_.segment<5>(o);
+        hold_captured_ = true;
+      }
+      g.phase = StandPhase::kHold;
+      g.swing_p = swing_p1_;
+      g.swing_v.setZero();
+      g.swing_a.setZero();
+      g.R_swing = R_swing0_;
+      g.swing_weight = Eigen::Vector3d::Ones();
+      g.posture = q_lift_;
+    }
+  }
+  return g;
+}
+
+}  // namespace stork::wbc
