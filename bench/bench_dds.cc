@@ -12,6 +12,7 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -219,6 +221,7 @@ struct Variant {
   bool fastdds_defaults = false;  // no profile at all: Fast DDS defaults (DATAWRITER/READER_QOS_DEFAULT)
   std::string extra_writer_qos;   // more writer <qos> XML (deadline, liveliness)
   std::string extra_reader_qos;   // more reader <qos> XML
+  stork::dds::ReaderWake wake = stork::dds::ReaderWake::kWaitSet;  // how the reading thread sleeps
 };
 
 // The deadline and liveliness settings of stork_realtime_stream_*, to measure their cost.
@@ -233,18 +236,20 @@ const std::string kLivelinessR =
 
 const std::vector<Variant>& LeverVariants() {
   static const std::vector<Variant> v = {
-      {"defaults_listener", "", "", "", false, true, "", ""},
-      {"baseline", "RELIABLE", "ASYNCHRONOUS", "OFF", false, false, "", ""},
-      {"baseline+datasharing", "RELIABLE", "ASYNCHRONOUS", "AUTOMATIC", false, false, "", ""},
-      {"baseline+synchronous", "RELIABLE", "SYNCHRONOUS", "OFF", false, false, "", ""},
-      {"baseline+waitset", "RELIABLE", "ASYNCHRONOUS", "OFF", true, false, "", ""},
-      {"baseline+best_effort", "BEST_EFFORT", "ASYNCHRONOUS", "OFF", false, false, "", ""},
-      {"datasharing+synchronous+waitset", "RELIABLE", "SYNCHRONOUS", "AUTOMATIC", true, false, "", ""},
-      {"all_levers", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", ""},
-      {"all_levers-datasharing", "BEST_EFFORT", "SYNCHRONOUS", "OFF", true, false, "", ""},
-      {"all_levers+deadline", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kDeadline5ms, kDeadline5ms},
-      {"all_levers+liveliness", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kLivelinessW, kLivelinessR},
-      {"stork", "", "", "", true, false, "", ""},
+      {"defaults_listener", "", "", "", false, true, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"baseline", "RELIABLE", "ASYNCHRONOUS", "OFF", false, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"baseline+datasharing", "RELIABLE", "ASYNCHRONOUS", "AUTOMATIC", false, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"baseline+synchronous", "RELIABLE", "SYNCHRONOUS", "OFF", false, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"baseline+waitset", "RELIABLE", "ASYNCHRONOUS", "OFF", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"baseline+best_effort", "BEST_EFFORT", "ASYNCHRONOUS", "OFF", false, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"datasharing+synchronous+waitset", "RELIABLE", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"all_levers", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"all_levers+condition_wake", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kCondition},
+      {"all_levers-datasharing", "BEST_EFFORT", "SYNCHRONOUS", "OFF", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"all_levers+deadline", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kDeadline5ms, kDeadline5ms, stork::dds::ReaderWake::kWaitSet},
+      {"all_levers+liveliness", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kLivelinessW, kLivelinessR, stork::dds::ReaderWake::kWaitSet},
+      {"stork_waitset_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
+      {"stork", "", "", "", true, false, "", "", stork::dds::ReaderWake::kCondition},
   };
   return v;
 }
@@ -258,7 +263,7 @@ const Variant& FindVariant(const std::string& name) {
 
 /// The lever study's profiles live here, not in stork_qos.xml: they exist only to be measured.
 void LoadVariantProfiles(const Variant& v) {
-  if (v.name == "stork" || v.fastdds_defaults) return;
+  if (v.name == "stork" || v.name == "stork_waitset_wake" || v.fastdds_defaults) return;
   const std::string history = "<depth>1</depth>";
   const std::string xml =
       "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
@@ -287,7 +292,7 @@ class Endpoint {
            const std::string& in_topic)
       : variant_(v), participant_(&participant) {
     LoadVariantProfiles(v);
-    if (v.name == "stork") {
+    if (v.name == "stork" || v.name == "stork_waitset_wake") {
       writer_ = std::make_unique<stork::dds::Writer<stork::msg::SensorData>>(*participant_, out_topic);
     } else if (v.fastdds_defaults) {
       // Fast DDS defaults for everything except reliability of the reader, which must match the
@@ -300,9 +305,11 @@ class Endpoint {
     }
     fdds::Topic* in = participant_->GetTopic<stork::msg::SensorData>(in_topic);
     if (v.waitset) {
+      const bool stork = v.name == "stork" || v.name == "stork_waitset_wake";
       const std::optional<std::string> profile =
-          v.name == "stork" ? std::nullopt : std::optional<std::string>("bench_" + v.name + "_reader");
-      reader_ = std::make_unique<stork::dds::Reader<stork::msg::SensorData>>(*participant_, in_topic, profile);
+          stork ? std::nullopt : std::optional<std::string>("bench_" + v.name + "_reader");
+      reader_ = std::make_unique<stork::dds::Reader<stork::msg::SensorData>>(*participant_, in_topic,
+                                                                             profile, v.wake);
     } else if (v.fastdds_defaults) {
       fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
       q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
@@ -403,8 +410,21 @@ int DdsEcho(const std::string& variant) {
   Endpoint ep(ProcessParticipant(), FindVariant(variant), std::string(kPongTopic) + "_" + variant,
               std::string(kPingTopic) + "_" + variant);
   stork::msg::SensorData m;
+  std::uint64_t echoed = 0;
   while (!g_stop && getppid() != 1) {
-    if (ep.WaitTake(m, std::chrono::milliseconds(200))) ep.Write(m);
+    if (ep.WaitTake(m, std::chrono::milliseconds(200))) {
+      ep.Write(m);
+      ++echoed;
+    }
+  }
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  const double cpu_us = (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e6 + ru.ru_utime.tv_usec + ru.ru_stime.tv_usec;
+  if (std::getenv("STORK_BENCH_CPU") != nullptr && echoed > 0) {
+    std::fprintf(stderr, "echo %s: %llu messages, %.1f us CPU per message (whole process, incl. start-up), "
+                 "%ld voluntary context switches per message\n", variant.c_str(),
+                 static_cast<unsigned long long>(echoed), cpu_us / static_cast<double>(echoed),
+                 ru.ru_nvcsw / static_cast<long>(echoed));
   }
   return 0;
 }

@@ -95,11 +95,32 @@ void WriterEvents::on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessL
   CountLiveliness();
 }
 
-fdds::StatusMask ReaderEvents::Mask() {
-  return fdds::StatusMask::subscription_matched()
-         << fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed()
-         << fdds::StatusMask::sample_lost() << fdds::StatusMask::sample_rejected()
-         << fdds::StatusMask::requested_incompatible_qos();
+ReaderEvents::ReaderEvents(std::string what, bool signal_data)
+    : EventMonitor(std::move(what)), signal_data_(signal_data) {}
+
+fdds::StatusMask ReaderEvents::Mask() const {
+  fdds::StatusMask m = fdds::StatusMask::subscription_matched()
+                       << fdds::StatusMask::requested_deadline_missed()
+                       << fdds::StatusMask::liveliness_changed() << fdds::StatusMask::sample_lost()
+                       << fdds::StatusMask::sample_rejected()
+                       << fdds::StatusMask::requested_incompatible_qos();
+  if (signal_data_) m << fdds::StatusMask::data_available();
+  return m;
+}
+
+void ReaderEvents::on_data_available(fdds::DataReader*) {
+  {
+    std::lock_guard<std::mutex> lock(data_mutex_);
+    ++data_seq_;
+  }
+  data_cv_.notify_one();  // after unlocking: the woken thread does not block on data_mutex_
+}
+
+bool ReaderEvents::WaitForData(std::chrono::nanoseconds timeout) {
+  std::unique_lock<std::mutex> lock(data_mutex_);
+  const bool got = data_cv_.wait_for(lock, timeout, [&] { return data_seq_ != data_seen_; });
+  data_seen_ = data_seq_;
+  return got;
 }
 
 void ReaderEvents::on_subscription_matched(fdds::DataReader*,

@@ -82,11 +82,18 @@ class WriterEvents : public eprosima::fastdds::dds::DataWriterListener, public E
 };
 
 /// Listener for a DataReader: requested deadline, liveliness changes, matching, lost/rejected
-/// samples, incompatible QoS. Never on_data_available (masked out).
+/// samples, incompatible QoS. With `signal_data`, on_data_available only wakes a thread waiting in
+/// WaitForData() (the data itself is taken by that thread); otherwise data is masked out.
 class ReaderEvents : public eprosima::fastdds::dds::DataReaderListener, public EventMonitor {
  public:
-  using EventMonitor::EventMonitor;
-  static eprosima::fastdds::dds::StatusMask Mask();
+  ReaderEvents(std::string what, bool signal_data);
+  eprosima::fastdds::dds::StatusMask Mask() const;
+
+  /// Sleeps until on_data_available was called after the previous WaitForData returned (or
+  /// `timeout`); true if it was. Only with signal_data.
+  bool WaitForData(std::chrono::nanoseconds timeout);
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
 
   void on_subscription_matched(eprosima::fastdds::dds::DataReader* reader,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override;
@@ -102,6 +109,13 @@ class ReaderEvents : public eprosima::fastdds::dds::DataReaderListener, public E
   void on_requested_incompatible_qos(
       eprosima::fastdds::dds::DataReader* reader,
       const eprosima::fastdds::dds::RequestedIncompatibleQosStatus& s) override;
+
+ private:
+  bool signal_data_;
+  std::mutex data_mutex_;
+  std::condition_variable data_cv_;
+  std::uint64_t data_seq_ = 0;   // on_data_available calls
+  std::uint64_t data_seen_ = 0;  // value at the last WaitForData return
 };
 
 }  // namespace stork::dds

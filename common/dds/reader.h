@@ -20,6 +20,14 @@
 
 namespace stork::dds {
 
+/// How Reader::WaitTake sleeps until a sample arrives. Either way the sample is taken in the
+/// calling thread and nothing spins.
+enum class ReaderWake {
+  kWaitSet,    ///< a DDS WaitSet on a ReadCondition (unread samples)
+  kCondition,  ///< a condition variable notified by on_data_available (one futex hand-off fewer;
+               ///< docs/dds.md has the measured difference)
+};
+
 /// Receives messages of type Msg. Use from one thread. Destroy before its Participant.
 template <typename Msg>
 class Reader {
@@ -27,13 +35,16 @@ class Reader {
   /// Creates the reader on `topic` from `profile` (default: ReaderProfile(participant mode, the
   /// message's flow)). Throws std::runtime_error if the profile is unknown or creation fails.
   explicit Reader(Participant& participant, const std::string& topic = MsgTraits<Msg>::kTopic,
-                  std::optional<std::string> profile = std::nullopt)
-      : subscriber_(participant.subscriber()), events_(topic + " reader") {
+                  std::optional<std::string> profile = std::nullopt,
+                  ReaderWake wake = ReaderWake::kCondition)
+      : subscriber_(participant.subscriber()),
+        wake_(wake),
+        events_(topic + " reader", wake == ReaderWake::kCondition) {
     namespace fdds = eprosima::fastdds::dds;
     const std::string name =
         profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow));
     reader_ = subscriber_->create_datareader_with_profile(participant.GetTopic<Msg>(topic), name,
-                                                          &events_, ReaderEvents::Mask());
+                                                          &events_, events_.Mask());
     if (reader_ == nullptr) {
       throw std::runtime_error("cannot create DataReader on " + topic + " from profile " + name);
     }
@@ -70,9 +81,13 @@ class Reader {
       const auto left = deadline - std::chrono::steady_clock::now();
       if (left <= std::chrono::nanoseconds::zero()) return Take(out);
       const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
-      eprosima::fastdds::dds::ConditionSeq active;
-      waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
-                                                           static_cast<std::uint32_t>(ns % 1'000'000'000)));
+      if (wake_ == ReaderWake::kCondition) {
+        events_.WaitForData(std::chrono::nanoseconds(ns));
+      } else {
+        eprosima::fastdds::dds::ConditionSeq active;
+        waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
+                                                             static_cast<std::uint32_t>(ns % 1'000'000'000)));
+      }
       if (Take(out)) return true;
     }
   }
@@ -94,6 +109,7 @@ class Reader {
 
  private:
   eprosima::fastdds::dds::Subscriber* subscriber_;
+  ReaderWake wake_;
   ReaderEvents events_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   eprosima::fastdds::dds::ReadCondition* unread_ = nullptr;

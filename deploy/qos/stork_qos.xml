@@ -90,9 +90,10 @@
 
     <!-- Realtime: every process works on the newest sample; an old one is worth nothing, so no
          retransmission (BEST_EFFORT) and a one-deep history. No DDS deadline on these control-path
-         streams: Fast DDS re-arms the deadline timer on every sample, which costs a wake-up of its
-         event thread per message (+50 us round trip here, docs/dds.md); per-tick staleness is
-         measured by the application watchdog (common/dds/watchdog.h) instead. Liveliness is free. -->
+         streams and no finite liveliness lease either: Fast DDS re-arms the deadline timer and
+         asserts reader-side liveliness (a timer restart) on every sample, each a wake-up of its
+         event thread per message (measured in docs/dds.md). Per-tick staleness and silent peers are
+         detected by the application watchdog (common/dds/watchdog.h) instead, within 5 ms. -->
     <data_writer profile_name="stork_realtime_stream_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -102,11 +103,6 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>25000000</nanosec></announcement_period>
-        </liveliness>
       </qos>
     </data_writer>
 
@@ -118,16 +114,13 @@
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>100000000</nanosec></lease_duration>
-        </liveliness>
       </qos>
     </data_reader>
 
     <!-- Realtime monitor streams (GroundTruth, WbcDiagnostics): off the control path, so they carry
-         the coarse DDS deadline alarm: 5 ms = five missed ticks (1 ms deadlines misfire in Fast DDS
-         2.9.1: whole-millisecond granularity, fired early). -->
+         the DDS alarms: liveliness (a dead simulator/controller is reported after ~100 ms) and the
+         coarse deadline, 5 ms = five missed ticks (1 ms deadlines misfire in Fast DDS 2.9.1:
+         whole-millisecond granularity, fired early). -->
     <data_writer profile_name="stork_realtime_monitor_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>

@@ -123,12 +123,14 @@ TEST_CASE("mode and domain id parsing", "[unit][dds]") {
 
 TEST_CASE("wait-for-sample times out when nothing is published and returns a published sample",
           "[unit][dds]") {
-  for (auto mode : {stork::dds::Mode::kLockstep, stork::dds::Mode::kRealtime}) {
-    INFO(stork::dds::ModeName(mode));
+  for (auto mode : {stork::dds::Mode::kLockstep, stork::dds::Mode::kRealtime})
+  for (auto wake : {stork::dds::ReaderWake::kCondition, stork::dds::ReaderWake::kWaitSet}) {
+    const bool cv = wake == stork::dds::ReaderWake::kCondition;
+    INFO(stork::dds::ModeName(mode) << (cv ? ", condition variable" : ", WaitSet"));
     stork::dds::Participant pub_side(Options(mode));
     stork::dds::Participant sub_side(Options(mode));
-    const std::string topic = std::string("stork/test_wait_") + stork::dds::ModeName(mode);
-    stork::dds::Reader<stork::msg::SensorData> reader(sub_side, topic);
+    const std::string topic = std::string("stork/test_wait_") + stork::dds::ModeName(mode) + (cv ? "_cv" : "_ws");
+    stork::dds::Reader<stork::msg::SensorData> reader(sub_side, topic, std::nullopt, wake);
     stork::msg::SensorData got;
 
     // Nothing published: the wait sleeps for the timeout, then gives up.
