@@ -117,7 +117,7 @@ class SimProcess {
         command_watch_("stork/joint_command", WatchLimits(rt)) {}
 
   int Run() {
-    if (rt_.mode == Mode::kLockstep && !WaitForPeers()) return kExitFailure;
+    if (!WaitForPeers()) return kExitFailure;
     const std::uint64_t max_ticks =
         rt_.duration > 0 ? static_cast<std::uint64_t>(rt_.duration / sim_.config().control_period + 0.5) : 0;
     spdlog::info("running {} on DDS domain {} ({})", stork::dds::ModeName(rt_.mode),
@@ -151,11 +151,12 @@ class SimProcess {
     return l;
   }
 
-  /// Lockstep needs a commander before tick 0 (else every tick would time out).
+  /// A commander must be there before tick 0: in lockstep every tick would time out, in realtime
+  /// the robot would start on the damping fallback.
   bool WaitForPeers() {
     const auto until = std::chrono::steady_clock::now() +
                        std::chrono::milliseconds(static_cast<long>(rt_.startup_timeout * 1e3));
-    spdlog::info("lockstep: waiting for a JointCommand writer, a SensorData reader{}",
+    spdlog::info("{}: waiting for a JointCommand writer, a SensorData reader{}", stork::dds::ModeName(rt_.mode),
                  rt_.wait_ground_truth_readers > 0
                      ? fmt::format(" and {} GroundTruth reader(s)", rt_.wait_ground_truth_readers)
                      : std::string());
@@ -164,9 +165,9 @@ class SimProcess {
                       node_.truth.events().matched >= rt_.wait_ground_truth_readers;
       if (ok) return true;
       if (std::chrono::steady_clock::now() > until) {
-        spdlog::error("lockstep: no commander matched within {} s (command writers {}, sensor readers {}, "
+        spdlog::error("{}: no commander matched within {} s (command writers {}, sensor readers {}, "
                       "ground-truth readers {})",
-                      rt_.startup_timeout, node_.command.events().matched, node_.sensor.events().matched,
+                      stork::dds::ModeName(rt_.mode), rt_.startup_timeout, node_.command.events().matched, node_.sensor.events().matched,
                       node_.truth.events().matched);
         return false;
       }
@@ -395,10 +396,10 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_flag("--strict", strict, "lockstep: a missing command ends the run with exit code 1");
   app.add_option("--wait-ground-truth-readers", wait_truth,
-                 "lockstep: wait for this many GroundTruth readers before tick 0")
+                 "wait for this many GroundTruth readers before tick 0")
       ->check(CLI::Range(0, 64));
   app.add_option("--startup-timeout", startup_timeout,
-                 "lockstep: seconds to wait for a commander (and GroundTruth readers) before tick 0")
+                 "seconds to wait for a commander (and GroundTruth readers) before tick 0")
       ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
