@@ -50,8 +50,8 @@ struct TpmpcParams {
   double stance_leg_mass = 11.5;  ///< m_st [kg]
   double swing_leg_mass = 11.5;   ///< m_sw [kg]
   /// (l_x, l_y, l_z): a hip joint (hip roll/pitch axes) sits at p_b + (l_x, +-l_y, -l_z), + on the
-  /// left (4)-(5). Default from the URDF: torso CoM (0.02, 0, 0.18) in T, hips (0, +-0.1, -0.05).
-  Eigen::Vector3d hip_offset{-0.02, 0.10, 0.23};  ///< [m]
+  /// left (4)-(5). Default from the URDF: torso CoM (0.02, 0, 0.18) in T, hips (0, +-0.06, -0.05).
+  Eigen::Vector3d hip_offset{-0.02, 0.06, 0.23};  ///< [m]
   /// The stance side. The paper's (4)-(5) are written for a left stance (stance hip at +l_y).
   Foot stance = Foot::kLeft;
   /// L_leg: bound on the Manhattan distance |d|_1 from the swing hip to the swing foot frame (16)

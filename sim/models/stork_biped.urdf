@@ -24,7 +24,7 @@
   <joint name="left_hip_yaw" type="revolute">
     <parent link="torso"/>
     <child link="left_hip_yaw_link"/>
-    <origin xyz="0 0.1 0" rpy="0 0 0"/>
+    <origin xyz="0 0.06 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.8" upper="0.8" effort="60" velocity="12"/>
     <dynamics damping="0.5" friction="0"/>
@@ -133,7 +133,7 @@
   <joint name="right_hip_yaw" type="revolute">
     <parent link="torso"/>
     <child link="right_hip_yaw_link"/>
-    <origin xyz="0 -0.1 0" rpy="0 0 0"/>
+    <origin xyz="0 -0.06 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.8" upper="0.8" effort="60" velocity="12"/>
     <dynamics damping="0.5" friction="0"/>

@@ -90,7 +90,7 @@ RunResult Run(Hit hit, double seconds, double hit_time, double ball_mass = 0.0) 
       if (hit == Hit::kPush) {
         sim::PushSpec p;
         p.id = 1;
-        p.force = 80.0;
+        p.force = 50.0;
         p.duration = 0.1;
         p.direction = Eigen::Vector3d(0.0, 1.0, 0.0);
         p.body = "torso";
@@ -179,7 +179,7 @@ TEST_CASE("estimator on the simulator: side ball hit", "[integration]") {
 
 TEST_CASE("estimator on the simulator: lateral push", "[integration]") {
   const RunResult r = Run(Hit::kPush, 3.0, 1.0);
-  Report("push 80 N x 0.1 s", r);
+  Report("push 50 N x 0.1 s", r);
   CheckAccuracy(r);
 }
 

@@ -649,7 +649,7 @@ TEST_CASE("Planner: model parameters from the URDF", "[unit]") {
     CHECK(p.swing_leg_mass == Approx(11.5));
     CHECK(p.torso_mass + p.stance_leg_mass + p.swing_leg_mass == Approx(model.TotalMass()));
     // Torso CoM (0.02, 0, 0.18) in T, hip pitch axes at (0, +-0.1, -0.05).
-    CHECK((p.hip_offset - Vector3d(-0.02, 0.10, 0.23)).norm() < 1e-12);
+    CHECK((p.hip_offset - Vector3d(-0.02, 0.06, 0.23)).norm() < 1e-12);
     // The shipped defaults are the URDF's.
     const TpmpcParams defaults;
     CHECK(defaults.torso_mass == Approx(p.torso_mass));
