@@ -45,15 +45,16 @@ ball:                            # pendulum ball (disturbance)
   stiffness: 2.0e6               # sphere-box Hunt-Crossley k [N/m^1.5]
   dissipation: 0.3               # sphere-box Hunt-Crossley c [s/m]
 
-sensors:                         # Gaussian noise (std) and constant bias per component
+sensors:                         # Gaussian noise (std) and constant bias per component; on by
+                                 # default (a small IMU/encoder/F-T set); all 0 gives ideal sensors
   seed: 1                        # std::mt19937 seed, re-applied at every reset
-  encoder:         {std: 0.0, bias: 0.0}   # [rad]
-  joint_velocity:  {std: 0.0, bias: 0.0}   # [rad/s]
-  imu_orientation: {std: 0.0, bias: 0.0}   # small rotation about each torso axis [rad]
-  gyro:            {std: 0.0, bias: 0.0}   # [rad/s]
-  accelerometer:   {std: 0.0, bias: 0.0}   # [m/s^2]
-  foot_force:      {std: 0.0, bias: 0.0}   # [N]
-  foot_torque:     {std: 0.0, bias: 0.0}   # [N m]
+  encoder:         {std: 1.0e-4, bias: 0.0}   # [rad]
+  joint_velocity:  {std: 0.02, bias: 0.0}     # [rad/s]
+  imu_orientation: {std: 0.002, bias: 0.0}    # small rotation about each torso axis [rad]
+  gyro:            {std: 0.005, bias: 0.002}  # [rad/s]
+  accelerometer:   {std: 0.05, bias: 0.02}    # [m/s^2]
+  foot_force:      {std: 2.0, bias: 0.0}      # [N]
+  foot_torque:     {std: 0.2, bias: 0.0}      # [N m]
 
 survival:
   liftoff_force: 5.0             # a foot below this normal force is unloaded [N]

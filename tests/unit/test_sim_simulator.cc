@@ -16,7 +16,14 @@ using namespace stork::sim;
 
 namespace {
 
-SimConfig Config() { return LoadSimConfig(std::string(STORK_SOURCE_DIR) + "/deploy/config/sim.yaml"); }
+// The shipped config with ideal sensors: these tests check physics and exact sensor values.
+SimConfig Config() {
+  SimConfig cfg = LoadSimConfig(std::string(STORK_SOURCE_DIR) + "/deploy/config/sim.yaml");
+  const std::uint32_t seed = cfg.sensors.seed;
+  cfg.sensors = SensorConfig{};
+  cfg.sensors.seed = seed;
+  return cfg;
+}
 
 JointVector Hold(const Simulator& sim) {
   const SensorSample& s = sim.Sense();
