@@ -168,6 +168,10 @@ void Section::GetChoice(const std::string& key, std::string& value,
 void Section::RejectUnknownKeys(std::initializer_list<const char*> known) const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
+    if (!kv.first.IsScalar()) {  // `? [a, b]: 1` or `{x: 1}: 2`: as<std::string>() would throw
+      throw ConfigError(file_ + ":" + std::to_string(kv.first.Mark().line + 1) + ": " +
+                        (path_.empty() ? "" : path_ + ": ") + "a setting's name must be a plain word");
+    }
     const std::string k = kv.first.as<std::string>();
     bool ok = false;
     std::string list;
