@@ -77,6 +77,17 @@ Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>
   if (!urdf_model) throw std::runtime_error("LoadUrdfModel: cannot parse URDF '" + urdf_path + "'");
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw std::runtime_error("LoadUrdfModel: URDF '" + urdf_path + "' has no root link");
+  // urdfdom's links own their children: a URDF with a kinematic loop (which urdfdom accepts) is an
+  // ownership cycle. Drop the child lists on the way out, however we leave, so nothing leaks.
+  struct BreakOwnershipCycles {
+    const urdf::ModelInterfaceSharedPtr& model;
+    ~BreakOwnershipCycles() {
+      for (const auto& [name, link] : model->links_) {
+        link->child_links.clear();
+        link->child_joints.clear();
+      }
+    }
+  } break_cycles{urdf_model};
 
   std::set<std::string> movable;
   for (const auto& [name, joint] : urdf_model->joints_) {
@@ -123,6 +134,9 @@ Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>
   // Depth-first, parents before children.
   std::vector<std::pair<urdf::LinkConstSharedPtr, int>> stack;
   stack.emplace_back(root, 0);
+  // urdfdom accepts a link that is the child of two joints (a kinematic loop): refuse it here,
+  // else the walk below would never end.
+  std::set<std::string> reached = {root->name};
   while (!stack.empty()) {
     const auto [link, parent_index] = stack.back();
     stack.pop_back();
@@ -130,6 +144,11 @@ Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>
     for (auto it = link->child_joints.rbegin(); it != link->child_joints.rend(); ++it) {
       const urdf::Joint& uj = **it;
       const urdf::LinkConstSharedPtr child = urdf_model->getLink(uj.child_link_name);
+      if (!child || !reached.insert(child->name).second) {
+        throw std::runtime_error("LoadUrdfModel: link '" + uj.child_link_name + "' of '" +
+                                 urdf_path + "' is the child of more than one joint (joint '" +
+                                 uj.name + "'): kinematic loops are not supported");
+      }
       const int k = order_index.at(uj.name);
       Body body;
       body.name = child->name;
