@@ -245,11 +245,14 @@ const std::vector<Variant>& LeverVariants() {
       {"datasharing+synchronous+waitset", "RELIABLE", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
       {"all_levers", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
       {"all_levers+condition_wake", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kCondition},
+      {"all_levers+newest_handoff", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, "", "", stork::dds::ReaderWake::kNewestHandOff},
+      {"all_levers+listener_handoff", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", false, false, "", "", stork::dds::ReaderWake::kWaitSet},
       {"all_levers-datasharing", "BEST_EFFORT", "SYNCHRONOUS", "OFF", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
       {"all_levers+deadline", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kDeadline5ms, kDeadline5ms, stork::dds::ReaderWake::kWaitSet},
       {"all_levers+liveliness", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kLivelinessW, kLivelinessR, stork::dds::ReaderWake::kWaitSet},
       {"stork_waitset_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
-      {"stork", "", "", "", true, false, "", "", stork::dds::ReaderWake::kCondition},
+      {"stork_condition_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kCondition},
+      {"stork", "", "", "", true, false, "", "", stork::dds::ReaderWake::kAuto},
   };
   return v;
 }
@@ -263,7 +266,7 @@ const Variant& FindVariant(const std::string& name) {
 
 /// The lever study's profiles live here, not in stork_qos.xml: they exist only to be measured.
 void LoadVariantProfiles(const Variant& v) {
-  if (v.name == "stork" || v.name == "stork_waitset_wake" || v.fastdds_defaults) return;
+  if (v.name.rfind("stork", 0) == 0 || v.fastdds_defaults) return;
   const std::string history = "<depth>1</depth>";
   const std::string xml =
       "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>"
@@ -292,7 +295,7 @@ class Endpoint {
            const std::string& in_topic)
       : variant_(v), participant_(&participant) {
     LoadVariantProfiles(v);
-    if (v.name == "stork" || v.name == "stork_waitset_wake") {
+    if (v.name.rfind("stork", 0) == 0) {
       writer_ = std::make_unique<stork::dds::Writer<stork::msg::SensorData>>(*participant_, out_topic);
     } else if (v.fastdds_defaults) {
       // Fast DDS defaults for everything except reliability of the reader, which must match the
@@ -305,7 +308,7 @@ class Endpoint {
     }
     fdds::Topic* in = participant_->GetTopic<stork::msg::SensorData>(in_topic);
     if (v.waitset) {
-      const bool stork = v.name == "stork" || v.name == "stork_waitset_wake";
+      const bool stork = v.name.rfind("stork", 0) == 0;
       const std::optional<std::string> profile =
           stork ? std::nullopt : std::optional<std::string>("bench_" + v.name + "_reader");
       reader_ = std::make_unique<stork::dds::Reader<stork::msg::SensorData>>(*participant_, in_topic,

@@ -95,8 +95,8 @@ void WriterEvents::on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessL
   CountLiveliness();
 }
 
-ReaderEvents::ReaderEvents(std::string what, bool signal_data)
-    : EventMonitor(std::move(what)), signal_data_(signal_data) {}
+ReaderEvents::ReaderEvents(std::string what, bool signal_data, DataHook* hook)
+    : EventMonitor(std::move(what)), signal_data_(signal_data), hook_(hook) {}
 
 fdds::StatusMask ReaderEvents::Mask() const {
   fdds::StatusMask m = fdds::StatusMask::subscription_matched()
@@ -108,7 +108,8 @@ fdds::StatusMask ReaderEvents::Mask() const {
   return m;
 }
 
-void ReaderEvents::on_data_available(fdds::DataReader*) {
+void ReaderEvents::on_data_available(fdds::DataReader* reader) {
+  if (hook_ != nullptr) hook_->OnData(reader);
   {
     std::lock_guard<std::mutex> lock(data_mutex_);
     ++data_seq_;

@@ -81,12 +81,21 @@ class WriterEvents : public eprosima::fastdds::dds::DataWriterListener, public E
                           const eprosima::fastdds::dds::LivelinessLostStatus& s) override;
 };
 
+/// Called by ReaderEvents::on_data_available in Fast DDS's delivery thread before the waiting
+/// thread is woken (Reader's newest-sample hand-off).
+class DataHook {
+ public:
+  virtual ~DataHook() = default;
+  virtual void OnData(eprosima::fastdds::dds::DataReader* reader) = 0;
+};
+
 /// Listener for a DataReader: requested deadline, liveliness changes, matching, lost/rejected
 /// samples, incompatible QoS. With `signal_data`, on_data_available only wakes a thread waiting in
 /// WaitForData() (the data itself is taken by that thread); otherwise data is masked out.
 class ReaderEvents : public eprosima::fastdds::dds::DataReaderListener, public EventMonitor {
  public:
-  ReaderEvents(std::string what, bool signal_data);
+  /// `hook` (optional, not owned) runs on each on_data_available before the wake-up.
+  ReaderEvents(std::string what, bool signal_data, DataHook* hook = nullptr);
   eprosima::fastdds::dds::StatusMask Mask() const;
 
   /// Sleeps until on_data_available was called after the previous WaitForData returned (or
@@ -112,6 +121,7 @@ class ReaderEvents : public eprosima::fastdds::dds::DataReaderListener, public E
 
  private:
   bool signal_data_;
+  DataHook* hook_;
   std::mutex data_mutex_;
   std::condition_variable data_cv_;
   std::uint64_t data_seq_ = 0;   // on_data_available calls

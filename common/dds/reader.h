@@ -1,10 +1,10 @@
 #pragma once
-// Typed DataReader created from a named XML profile, with a wait-for-sample that sleeps on a
-// WaitSet (a ReadCondition on unread samples) in the caller's thread: no listener thread hop for
-// data and no spinning.
+// Typed DataReader created from a named XML profile, with a wait-for-sample that sleeps (never
+// spins) and hands the sample to the caller's thread. Listeners never process data.
 
 #include <chrono>
 #include <cstdint>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -20,26 +20,30 @@
 
 namespace stork::dds {
 
-/// How Reader::WaitTake sleeps until a sample arrives. Either way the sample is taken in the
-/// calling thread and nothing spins.
+/// How Reader::WaitTake sleeps until a sample arrives (docs/dds.md has the measured differences).
 enum class ReaderWake {
-  kWaitSet,    ///< a DDS WaitSet on a ReadCondition (unread samples)
-  kCondition,  ///< a condition variable notified by on_data_available (one futex hand-off fewer;
-               ///< docs/dds.md has the measured difference)
+  kAuto,       ///< kNewestHandOff for realtime streams/monitors, kCondition otherwise
+  kWaitSet,    ///< a DDS WaitSet on a ReadCondition (unread samples); the caller takes the sample
+  kCondition,  ///< a condition variable notified from on_data_available; the caller takes the sample
+  /// Fast DDS's delivery thread copies the newest sample into a one-slot mailbox, then wakes the
+  /// caller, which never touches the DDS reader (no lock hand-off with the delivery thread).
+  /// Newest-only: intermediate samples are dropped, so only for KEEP_LAST 1 semantics (realtime).
+  kNewestHandOff,
 };
 
 /// Receives messages of type Msg. Use from one thread. Destroy before its Participant.
 template <typename Msg>
-class Reader {
+class Reader : private DataHook {
  public:
   /// Creates the reader on `topic` from `profile` (default: ReaderProfile(participant mode, the
   /// message's flow)). Throws std::runtime_error if the profile is unknown or creation fails.
   explicit Reader(Participant& participant, const std::string& topic = MsgTraits<Msg>::kTopic,
                   std::optional<std::string> profile = std::nullopt,
-                  ReaderWake wake = ReaderWake::kCondition)
+                  ReaderWake wake = ReaderWake::kAuto)
       : subscriber_(participant.subscriber()),
-        wake_(wake),
-        events_(topic + " reader", wake == ReaderWake::kCondition) {
+        wake_(Resolve(wake, participant.mode())),
+        events_(topic + " reader", wake_ != ReaderWake::kWaitSet,
+                wake_ == ReaderWake::kNewestHandOff ? this : nullptr) {
     namespace fdds = eprosima::fastdds::dds;
     const std::string name =
         profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow));
@@ -53,7 +57,7 @@ class Reader {
     if (unread_ == nullptr) throw std::runtime_error("cannot create ReadCondition on " + topic);
     waitset_.attach_condition(*unread_);
   }
-  ~Reader() {
+  ~Reader() override {
     waitset_.detach_condition(*unread_);
     reader_->delete_readcondition(unread_);
     subscriber_->delete_datareader(reader_);
@@ -61,19 +65,20 @@ class Reader {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  /// Takes the oldest unread sample into `out`; false (out unchanged) if there is none.
+  /// Takes the oldest unread sample (newest-hand-off: the newest one) into `out`; false (out
+  /// unchanged) if there is none.
   bool Take(Msg& out) {
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&scratch_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) {
-        out = scratch_;
-        return true;
-      }
+    if (wake_ == ReaderWake::kNewestHandOff) {
+      std::lock_guard<std::mutex> lock(mailbox_mutex_);
+      if (!mailbox_full_) return false;
+      out = mailbox_;
+      mailbox_full_ = false;
+      return true;
     }
-    return false;
+    return TakeFromDds(out);
   }
 
-  /// Takes the oldest unread sample, sleeping up to `timeout` for one to arrive; false on timeout.
+  /// Takes the next sample, sleeping up to `timeout` for one to arrive; false on timeout.
   bool WaitTake(Msg& out, std::chrono::nanoseconds timeout) {
     if (Take(out)) return true;
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -81,12 +86,12 @@ class Reader {
       const auto left = deadline - std::chrono::steady_clock::now();
       if (left <= std::chrono::nanoseconds::zero()) return Take(out);
       const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
-      if (wake_ == ReaderWake::kCondition) {
-        events_.WaitForData(std::chrono::nanoseconds(ns));
-      } else {
+      if (wake_ == ReaderWake::kWaitSet) {
         eprosima::fastdds::dds::ConditionSeq active;
         waitset_.wait(active, eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(ns / 1'000'000'000),
                                                              static_cast<std::uint32_t>(ns % 1'000'000'000)));
+      } else {
+        events_.WaitForData(std::chrono::nanoseconds(ns));
       }
       if (Take(out)) return true;
     }
@@ -105,16 +110,45 @@ class Reader {
     return events_.WaitMatched(count, timeout);
   }
   EventCounts events() const { return events_.counts(); }
+  ReaderWake wake() const { return wake_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
 
  private:
+  static ReaderWake Resolve(ReaderWake wake, Mode mode) {
+    if (wake != ReaderWake::kAuto) return wake;
+    const bool newest_only = mode == Mode::kRealtime && MsgTraits<Msg>::kFlow != Flow::kEvent;
+    return newest_only ? ReaderWake::kNewestHandOff : ReaderWake::kCondition;
+  }
+
+  bool TakeFromDds(Msg& out) {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&scratch_, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) {
+        out = scratch_;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  /// Fast DDS's delivery thread (DataHook): newest sample into the mailbox. The reading thread
+  /// only ever locks mailbox_mutex_, never the DDS reader, so the lock order cannot invert.
+  void OnData(eprosima::fastdds::dds::DataReader*) override {
+    std::lock_guard<std::mutex> lock(mailbox_mutex_);
+    while (TakeFromDds(mailbox_)) mailbox_full_ = true;
+  }
+
   eprosima::fastdds::dds::Subscriber* subscriber_;
   ReaderWake wake_;
   ReaderEvents events_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   eprosima::fastdds::dds::ReadCondition* unread_ = nullptr;
   eprosima::fastdds::dds::WaitSet waitset_;
-  Msg scratch_;
+  Msg scratch_;  // used by the delivery thread (hand-off) or the reading thread (others), never both
+  std::mutex mailbox_mutex_;
+  Msg mailbox_;
+  bool mailbox_full_ = false;
 };
 
 }  // namespace stork::dds

@@ -124,13 +124,18 @@ TEST_CASE("mode and domain id parsing", "[unit][dds]") {
 TEST_CASE("wait-for-sample times out when nothing is published and returns a published sample",
           "[unit][dds]") {
   for (auto mode : {stork::dds::Mode::kLockstep, stork::dds::Mode::kRealtime})
-  for (auto wake : {stork::dds::ReaderWake::kCondition, stork::dds::ReaderWake::kWaitSet}) {
-    const bool cv = wake == stork::dds::ReaderWake::kCondition;
-    INFO(stork::dds::ModeName(mode) << (cv ? ", condition variable" : ", WaitSet"));
+  for (auto wake : {stork::dds::ReaderWake::kAuto, stork::dds::ReaderWake::kCondition,
+                    stork::dds::ReaderWake::kWaitSet, stork::dds::ReaderWake::kNewestHandOff}) {
+    const std::string wake_name = std::to_string(static_cast<int>(wake));
+    INFO(stork::dds::ModeName(mode) << ", wake " << wake_name);
     stork::dds::Participant pub_side(Options(mode));
     stork::dds::Participant sub_side(Options(mode));
-    const std::string topic = std::string("stork/test_wait_") + stork::dds::ModeName(mode) + (cv ? "_cv" : "_ws");
+    const std::string topic = std::string("stork/test_wait_") + stork::dds::ModeName(mode) + "_" + wake_name;
     stork::dds::Reader<stork::msg::SensorData> reader(sub_side, topic, std::nullopt, wake);
+    if (wake == stork::dds::ReaderWake::kAuto) {
+      CHECK(reader.wake() == (mode == stork::dds::Mode::kRealtime ? stork::dds::ReaderWake::kNewestHandOff
+                                                                   : stork::dds::ReaderWake::kCondition));
+    }
     stork::msg::SensorData got;
 
     // Nothing published: the wait sleeps for the timeout, then gives up.
