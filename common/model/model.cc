@@ -1,10 +1,13 @@
 #include "model/model.h"
 
+#include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
+#include <tinyxml.h>  // urdfdom's own XML parser (a dependency of urdfdom_model)
 #include <urdf_parser/urdf_parser.h>
 
 namespace stork::dyn {
@@ -36,6 +39,37 @@ int FindByName(const Container& items, std::string_view name, const char* what) 
   }
   throw std::out_of_range(std::string("dyn::Model: no ") + what + " named '" + std::string(name) +
                           "'");
+}
+
+/// urdfdom links its tree with owning pointers, and accepts (or, failing later, leaks) a kinematic
+/// loop: a link that is the child of two joints or of itself, or a cycle of joints. Refused here on
+/// the XML before urdfdom sees it; other XML errors are left to urdfdom to report.
+void CheckNoKinematicLoop(const std::string& text, const std::string& urdf_path) {
+  TiXmlDocument doc;
+  doc.Parse(text.c_str());
+  const TiXmlElement* robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
+  if (!robot) return;
+  auto fail = [&](const std::string& link) {
+    throw std::runtime_error("LoadUrdfModel: link '" + link + "' of '" + urdf_path +
+                             "' closes a kinematic loop (the child of two joints, of itself, or a "
+                             "cycle of joints); only trees are supported");
+  };
+  std::map<std::string, std::string> parent_of;  // child link -> parent link, from each <joint>
+  for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const TiXmlElement* p = j->FirstChildElement("parent");
+    const TiXmlElement* c = j->FirstChildElement("child");
+    const char* parent = p ? p->Attribute("link") : nullptr;
+    const char* child = c ? c->Attribute("link") : nullptr;
+    if (!parent || !child) continue;
+    if (std::string(parent) == child || !parent_of.emplace(child, parent).second) fail(child);
+  }
+  for (const auto& entry : parent_of) {  // walking up from a link ends unless there is a cycle
+    std::string at = entry.first;
+    for (std::size_t steps = 0; parent_of.count(at) != 0; ++steps) {
+      if (steps > parent_of.size()) fail(entry.first);
+      at = parent_of.at(at);
+    }
+  }
 }
 
 }  // namespace
@@ -73,7 +107,12 @@ Eigen::VectorXd Model::NeutralConfiguration() const {
 
 Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>& joint_order,
                     double gravity) {
-  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDFFile(urdf_path);
+  std::ifstream file(urdf_path);
+  if (!file) throw std::runtime_error("LoadUrdfModel: cannot open URDF '" + urdf_path + "'");
+  std::stringstream text;
+  text << file.rdbuf();
+  CheckNoKinematicLoop(text.str(), urdf_path);
+  const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(text.str());
   if (!urdf_model) throw std::runtime_error("LoadUrdfModel: cannot parse URDF '" + urdf_path + "'");
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw std::runtime_error("LoadUrdfModel: URDF '" + urdf_path + "' has no root link");
