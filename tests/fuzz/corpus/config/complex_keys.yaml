@@ -1,0 +1,5 @@
+? [a, b]
+: 1
+{x: 1}: 2
+urdf: &u x.urdf
+qos_file: *u

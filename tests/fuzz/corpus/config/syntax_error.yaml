@@ -1,0 +1,2 @@
+urdf: robot.urdf
+contact: {stiffness: [1, 2

@@ -1,0 +1,3 @@
+urdf: robot.urdf
+ground_contact:
+  stifness: 3

@@ -1,0 +1,3 @@
+<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+<joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint>
+<joint name="j2" type="continuous"><parent link="b"/><chirent link="c"/><child link="b"/></joint></robot>

@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"/><link name="b"/><joint name="p" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="1 0 0"/><limit lower="0" upper="1" effort="1" velocity="1"/></joint><joint name="f" type="fixed"><parent link="b"/><child link="c"/></joint><link name="c"/></robot>

@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"/><link name="b"/><joint name="j1" type="continuous"><parent link="a"/><child link="b"/></joint><joint name="j2" type="continuous"><parent link="b"/><child link="b"/></joint></robot>

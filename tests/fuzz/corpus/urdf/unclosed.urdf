@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"><visual><geometry><mesh filename="x.stl" scale="1 2"/></geometry><material name="m"><color rgba="1 0 0"/></material></visual></link>
