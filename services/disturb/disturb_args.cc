@@ -72,6 +72,7 @@ Parsed ParseBall(const BallArgs& args) {
   if (auto e = ReadNumber(args.drop_height, "--drop-height", "m", false, false, r.drop_height); !e.empty()) {
     return Error(e);
   }
+  if (auto e = ReadNumber(args.at, "--at", "s", false, true, r.start_time); !e.empty()) return Error(e);
   Parsed p;
   p.request = r;
   return p;
@@ -98,6 +99,7 @@ Parsed ParsePush(const PushArgs& args) {
     if (!p) return Error("--point: expected X,Y,Z with three finite numbers, got '" + *args.point + "'");
     r.point = *p;
   }
+  if (auto e = ReadNumber(args.at, "--at", "s", false, true, r.start_time); !e.empty()) return Error(e);
   Parsed out;
   out.request = r;
   return out;

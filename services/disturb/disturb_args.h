@@ -22,14 +22,16 @@ struct Request {
   std::array<double, 3> direction{};    ///< unit vector in W (normalised here)
   std::string body;                     ///< URDF link name, <= 31 characters
   std::array<double, 3> point{};        ///< application point in the body frame [m]
+  // Both
+  double start_time = 0.0;  ///< simulation time at which the simulator starts it [s]; 0 = at once
 };
 
 /// Raw strings from the command line; an empty optional = not given.
 struct BallArgs {
-  std::optional<std::string> mass, from, radius, drop_height;
+  std::optional<std::string> mass, from, radius, drop_height, at;
 };
 struct PushArgs {
-  std::optional<std::string> force, duration, dir, body, point;
+  std::optional<std::string> force, duration, dir, body, point, at;
 };
 
 /// Result: a request, or an error message naming the argument (e.g. "--mass: must be > 0 [kg], got -3").

@@ -28,6 +28,7 @@ void Set(const std::array<double, 3>& v, stork::msg::Vector3& out) {
 
 void ToMsg(const Request& in, std::uint32_t id, stork::msg::Disturbance& out) {
   out.id(id);
+  out.start_time(in.start_time);
   if (in.kind == Request::Kind::kBall) {
     out.kind(stork::msg::DISTURBANCE_BALL);
     out.ball_mass(in.mass);

@@ -103,6 +103,7 @@ int DoMain(int argc, char** argv) {
   b->add_option("--mass", ball.mass, "ball mass [kg], > 0 (required)");
   b->add_option("--from", ball.from, "front (along -x into the front face) or side (along -y) (required)");
   b->add_option("--radius", ball.radius, "ball radius [m], > 0 (default: simulator config)");
+  b->add_option("--at", ball.at, "simulation time to release the ball [s], >= 0 (default: at once)");
   b->add_option("--drop-height", ball.drop_height,
                 "release height above the impact point [m], > 0 (default: simulator config)");
   AddCommon(b, common);
@@ -113,6 +114,7 @@ int DoMain(int argc, char** argv) {
   p->add_option("--dir", push.dir, "direction X,Y,Z in the world frame, non-zero (required)");
   p->add_option("--body", push.body, "URDF link name, e.g. torso (required)");
   p->add_option("--point", push.point, "application point X,Y,Z in the body frame [m] (default 0,0,0)");
+  p->add_option("--at", push.at, "simulation time to start the push [s], >= 0 (default: at once)");
   AddCommon(p, common);
 
   if (argc >= 2 && argv[1][0] != '-' && std::string(argv[1]) != "ball" && std::string(argv[1]) != "push") {
