@@ -42,18 +42,24 @@ contact:
   joint_limit_margin: 0.05     # level 2: joints kept this far inside the URDF position limits [rad]
   knee_min: 0.15               # knees kept bent at least this much (straight-leg singularity) [rad]
   limit_horizon: 0.08          # braking horizon of the joint-limit rows [s]
+  edge_cop_whole_sole: true    # shift: the rolling swing foot's CoP anywhere in its sole (false: on the inner edge line)
 
-stand:                         # double support -> shift -> lift -> hold
+stand:                         # double support -> shift -> lift -> hold (targets for hips at y = +-0.06 m: docs/wbc.md)
   stance_foot: left            # left | right
   settle_time: 0.3             # double support before the shift [s]
-  shift_time: 1.2              # tuned (default 1.6): CoM shift, swing foot rolling on its inner edge [s]
-  lift_time: 0.4               # tuned (default 0.8): swing foot lift [s]
-  lift_fraction: 0.55          # tuned (default 0.45): the lift starts at this fraction of the shift [-]
+  shift_time: 1.5              # tuned (default 1.6): CoM shift, swing foot rolling on its inner edge [s]
+  lift_time: 1.2               # tuned (default 0.8): swing foot lift; the CoM and torso blend to the hold over it [s]
+  lift_fraction: 1.0           # tuned (default 0.45): the lift starts at this fraction of the shift [-]
+  lift_height_fraction: 0.5    # the swing height rises over this fraction of the lift [-]
+  lift_horizontal_start: 0.25  # the swing foot's horizontal motion starts at this fraction of the lift [-]
   shift_min_stance_force: 60.0 # stance foot normal force lower bound while the swing foot touches [N]
-  com_offset: [0.0, 0.03, 0.56]  # tuned (default [0, 0.02, 0.58]): CoM target from the stance sole centre: x fwd, y to the swing side, z height [m]
-  torso_rpy: [0.4, 0.0, 0.0]   # tuned (default [0.25, 0, 0]): torso target: roll and yaw towards the stance side, pitch fwd [rad]
-  swing_lift: [0.0, 0.0, 0.10]   # swing foot hold from its lift-off point: x fwd, y to the stance side, z up [m]
-  swing_posture: [0.3, 0.3, -0.4, 0.8, -0.4]  # tuned (default [0, 0, -0.5, 1, -0.5]): swing leg posture target: hip yaw, roll (to the stance side), pitch, knee, ankle [rad]
+  com_offset: [0.0, 0.0, 0.60]   # tuned (default [0, 0.02, 0.58]): CoM target from the stance sole centre: x fwd, y to the swing side, z height [m]
+  torso_rpy: [0.21, -0.02, 0.0]  # tuned (default [0.25, 0, 0]): hold torso target: roll and yaw towards the stance side, pitch fwd [rad]
+  shift_torso_rpy: [0.28, -0.02, 0.0]  # tuned: torso target at the end of the shift (the lateral CoM follows the roll) [rad]
+  shift_com_lateral_weight: 0.001  # tuned (default 1): lateral CoM row weight before the lift [-]
+  swing_lift: [0.20, 0.25, 0.13]   # tuned: swing foot hold from its lift-off point: x fwd, y to the stance side, z up [m]
+  swing_rpy: [-0.12, 0.0, 0.66]    # tuned: swing foot orientation after the lift: roll, yaw towards the stance side, pitch [rad]
+  swing_posture: [0.68, 0.29, -1.19, 0.81, 0.26]  # tuned (default [0, 0, -0.5, 1, -0.5]): swing leg posture target: hip yaw, roll (to the stance side), pitch, knee, ankle [rad]
 
 safe:
   damping: 3.0                 # safe-mode joint damping [N m s/rad]

@@ -88,11 +88,14 @@ void StandPlanner::Capture(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
                                                      -side_ * stand_.com_offset.y(), 0.0);
   com_hold_.z() = sole_centre_.z() + stand_.com_offset.z();
   // Torso target: roll and yaw towards the stance side, pitch forward, about the start heading.
-  const Eigen::Matrix3d R_target =
-      R_yaw * Eigen::AngleAxisd(side_ * stand_.torso_rpy.z(), Eigen::Vector3d::UnitZ()) *
-      Eigen::AngleAxisd(stand_.torso_rpy.y(), Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(-side_ * stand_.torso_rpy.x(), Eigen::Vector3d::UnitX());
-  torso_rotvec_ = LogRotation(R0_.transpose() * R_target);
+  const auto torso = [&](const Eigen::Vector3d& rpy) -> Eigen::Matrix3d {
+    return R_yaw * Eigen::AngleAxisd(side_ * rpy.z(), Eigen::Vector3d::UnitZ()) *
+           Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(-side_ * rpy.x(), Eigen::Vector3d::UnitX());
+  };
+  R_shift_ = torso(stand_.shift_torso_rpy);
+  torso_rotvec_ = LogRotation(R0_.transpose() * R_shift_);
+  hold_rotvec_ = LogRotation(R_shift_.transpose() * torso(stand_.torso_rpy));
   // Swing leg posture target (hip yaw and roll signed towards the stance side).
   q_hold_ = q0_;
   const int o = 5 * static_cast<int>(swing_);
@@ -116,16 +119,34 @@ const StandTargets& StandPlanner::Update(double t,
   const double t_lift = t_shift + stand_.lift_fraction * stand_.shift_time;
   const double t_hold = hold_start_time();
 
-  // CoM and torso: blend over the shift, then constant.
-  const Blend b = Quintic(t - t_shift, stand_.shift_time);
-  const Eigen::Vector3d dcom = com_hold_ - com0_;
-  g.com_p = com0_ + b.s * dcom;
-  g.com_v = b.ds * dcom;
-  g.com_a = b.dds * dcom;
-  g.R_torso = R0_ * ExpRotation(b.s * torso_rotvec_);
-  const Eigen::Vector3d axis_W = R0_ * torso_rotvec_;
-  g.w_torso = b.ds * axis_W;
-  g.dw_torso = b.dds * axis_W;
+  // Before the lift: CoM x, z and the torso blend over the shift; the lateral CoM row is weighted
+  // down (it follows the torso roll). From the lift: the CoM blends from where the shift left it
+  // to the hold target, the torso from the shift target to the hold target.
+  if (t < t_lift) {
+    const Blend b = Quintic(t - t_shift, stand_.shift_time);
+    Eigen::Vector3d dcom = com_hold_ - com0_;
+    dcom.y() *= stand_.shift_com_lateral_weight < 1.0 ? 0.0 : 1.0;
+    g.com_p = com0_ + b.s * dcom;
+    g.com_v = b.ds * dcom;
+    g.com_a = b.dds * dcom;
+    g.com_weight = Eigen::Vector3d(1.0, std::min(1.0, stand_.shift_com_lateral_weight), 1.0);
+    g.R_torso = R0_ * ExpRotation(b.s * torso_rotvec_);
+    const Eigen::Vector3d axis_W = R0_ * torso_rotvec_;
+    g.w_torso = b.ds * axis_W;
+    g.dw_torso = b.dds * axis_W;
+  } else {
+    if (!lift_captured_) com_lift_ = com;
+    const Blend b = Quintic(t - t_lift, stand_.lift_time);
+    const Eigen::Vector3d dcom = com_hold_ - com_lift_;
+    g.com_p = com_lift_ + b.s * dcom;
+    g.com_v = b.ds * dcom;
+    g.com_a = b.dds * dcom;
+    g.com_weight.setOnes();
+    g.R_torso = R_shift_ * ExpRotation(b.s * hold_rotvec_);
+    const Eigen::Vector3d axis_W = R_shift_ * hold_rotvec_;
+    g.w_torso = b.ds * axis_W;
+    g.dw_torso = b.dds * axis_W;
+  }
   g.mode[st] = FootMode::kFlat;
   g.min_force[st] = contact_.min_normal_force;
   g.min_force[sw] = contact_.min_normal_force;
@@ -160,6 +181,12 @@ const StandTargets& StandPlanner::Update(double t,
       swing_p1_ = swing_p0_ + R_yaw * Eigen::Vector3d(stand_.swing_lift.x(),
                                                       side_ * stand_.swing_lift.y(),
                                                       stand_.swing_lift.z());
+      // Swing foot orientation target: roll and yaw towards the stance side, about the heading.
+      const Eigen::Matrix3d R_sw1 =
+          R_yaw * Eigen::AngleAxisd(side_ * stand_.swing_rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(stand_.swing_rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(-side_ * stand_.swing_rpy.x(), Eigen::Vector3d::UnitX());
+      swing_rotvec_ = LogRotation(R_swing0_.transpose() * R_sw1);
       lift_captured_ = true;
     }
     g.mode[sw] = FootMode::kSwing;
@@ -168,18 +195,27 @@ const StandTargets& StandPlanner::Update(double t,
     g.load_share[st] = 1.0;
     const int o = 5 * sw;
     if (t < t_hold) {
-      // Lift: the height follows a quintic; the posture regulariser moves the leg towards the hold
-      // posture (the horizontal position is weighted down so that it does not fight it).
-      const Blend l = Quintic(t - t_lift, stand_.lift_time);
+      // Lift: the height rises first (quintic over lift_height_fraction of the lift), then the
+      // foot moves horizontally and turns to swing_rpy; the posture regulariser moves the leg
+      // towards the hold posture along with it.
+      const double T = stand_.lift_time;
+      const double t0h = stand_.lift_horizontal_start * T;
+      const Blend lz = Quintic(t - t_lift, stand_.lift_height_fraction * T);
+      const Blend lh = Quintic(t - t_lift - t0h, T - t0h);
       const Eigen::Vector3d d = swing_p1_ - swing_p0_;
+      const Eigen::Vector3d sz(0.0, 0.0, 1.0);
+      const Eigen::Vector3d sh(1.0, 1.0, 0.0);
       g.phase = StandPhase::kLift;
-      g.swing_p = swing_p0_ + l.s * d;
-      g.swing_v = l.ds * d;
-      g.swing_a = l.dds * d;
-      g.R_swing = R_swing0_;
+      g.swing_p = swing_p0_ + (lz.s * sz + lh.s * sh).cwiseProduct(d);
+      g.swing_v = (lz.ds * sz + lh.ds * sh).cwiseProduct(d);
+      g.swing_a = (lz.dds * sz + lh.dds * sh).cwiseProduct(d);
+      g.R_swing = R_swing0_ * ExpRotation(lh.s * swing_rotvec_);
+      const Eigen::Vector3d axis = R_swing0_ * swing_rotvec_;
+      g.w_swing = lh.ds * axis;
+      g.dw_swing = lh.dds * axis;
       g.swing_weight = Eigen::Vector3d::Ones();
       g.posture = q_lift_;
-      g.posture.segment<5>(o) += l.s * (q_hold_.segment<5>(o) - q_lift_.segment<5>(o));
+      g.posture.segment<5>(o) += lh.s * (q_hold_.segment<5>(o) - q_lift_.segment<5>(o));
     } else {
       // Hold: the swing reference is where the foot is when the hold starts (the paper's
       // "initial value" of the WBC-only baseline).
@@ -194,6 +230,8 @@ const StandTargets& StandPlanner::Update(double t,
       g.swing_v.setZero();
       g.swing_a.setZero();
       g.R_swing = R_swing0_;
+      g.w_swing.setZero();
+      g.dw_swing.setZero();
       g.swing_weight = Eigen::Vector3d::Ones();
       g.posture = q_lift_;
     }

@@ -42,6 +42,8 @@ struct StandTargets {
   Eigen::Vector3d com_v = Eigen::Vector3d::Zero();  ///< [m/s]
   Eigen::Vector3d com_a = Eigen::Vector3d::Zero();  ///< [m/s^2]
   Eigen::Matrix3d R_torso = Eigen::Matrix3d::Identity();  ///< torso orientation target
+  /// Per-axis (W) scale of the CoM task weight [-].
+  Eigen::Vector3d com_weight = Eigen::Vector3d::Ones();
   Eigen::Vector3d w_torso = Eigen::Vector3d::Zero();      ///< in W [rad/s]
   Eigen::Vector3d dw_torso = Eigen::Vector3d::Zero();     ///< in W [rad/s^2]
   bool swing_active = false;  ///< the swing-foot task is on (lift and hold)
@@ -49,6 +51,8 @@ struct StandTargets {
   Eigen::Vector3d swing_v = Eigen::Vector3d::Zero();
   Eigen::Vector3d swing_a = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_swing = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d w_swing = Eigen::Vector3d::Zero();   ///< in W [rad/s]
+  Eigen::Vector3d dw_swing = Eigen::Vector3d::Zero();  ///< in W [rad/s^2]
   /// Per-axis scale of the swing-foot position weight (lift: height only; hold: all) [-].
   Eigen::Vector3d swing_weight = Eigen::Vector3d::Ones();
   /// Desired share of the weight on each foot (wrench regulariser) [-].
@@ -106,13 +110,17 @@ class StandPlanner {
   Eigen::Vector3d com_hold_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sole_centre_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R0_ = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d torso_rotvec_ = Eigen::Vector3d::Zero();  // log(R0' R_target), in T0
+  Eigen::Vector3d torso_rotvec_ = Eigen::Vector3d::Zero();  // log(R0' R_shift), in T0
+  Eigen::Matrix3d R_shift_ = Eigen::Matrix3d::Identity();   // torso target at the end of the shift
+  Eigen::Vector3d hold_rotvec_ = Eigen::Vector3d::Zero();   // log(R_shift' R_hold), in T_shift
+  Eigen::Vector3d com_lift_ = Eigen::Vector3d::Zero();      // CoM target at lift-off
   JointVector q0_ = JointVector::Zero();
   JointVector q_hold_ = JointVector::Zero();
   JointVector q_lift_ = JointVector::Zero();
   Eigen::Vector3d swing_p0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d swing_p1_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_swing0_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d swing_rotvec_ = Eigen::Vector3d::Zero();  // log(R_swing0' R_swing1), in F0
   StandTargets targets_;
 };
 

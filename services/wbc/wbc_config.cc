@@ -60,7 +60,7 @@ WbcConfig Parse(const Section& root) {
   w.Get("posture", q.posture, config::Positive());
 
   const Section c = root.Sub("contact");
-  c.RejectUnknownKeys({"sole_length", "sole_width", "sole_centre_x", "sole_depth", "zmp_margin",
+  c.RejectUnknownKeys({"sole_length", "sole_width", "sole_centre_x", "sole_depth", "zmp_margin", "edge_cop_whole_sole",
                        "friction", "min_normal_force", "torque_limit_scale", "joint_limit_margin",
                        "knee_min", "limit_horizon"});
   ContactConfig& ct = cfg.contact;
@@ -75,13 +75,16 @@ WbcConfig Parse(const Section& root) {
   c.Get("joint_limit_margin", ct.joint_limit_margin, config::NonNegative());
   c.Get("knee_min", ct.knee_min, config::NonNegative());
   c.Get("limit_horizon", ct.limit_horizon, config::Positive());
+  c.Get("edge_cop_whole_sole", ct.edge_cop_whole_sole);
   if (2.0 * ct.zmp_margin >= std::min(ct.sole_length, ct.sole_width)) {
     c.Fail("zmp_margin", "must be below half the sole width");
   }
 
   const Section s = root.Sub("stand");
   s.RejectUnknownKeys({"stance_foot", "settle_time", "shift_time", "lift_time", "lift_fraction", "shift_min_stance_force", "com_offset",
-                       "torso_rpy", "swing_lift", "swing_posture"});
+                       "torso_rpy", "swing_lift", "swing_rpy", "swing_posture",
+                       "lift_height_fraction", "lift_horizontal_start",
+                       "shift_torso_rpy", "shift_com_lateral_weight"});
   StandConfig& st = cfg.stand;
   std::string stance = "left";
   s.GetChoice("stance_foot", stance, {"left", "right"});
@@ -93,7 +96,13 @@ WbcConfig Parse(const Section& root) {
   s.Get("shift_min_stance_force", st.shift_min_stance_force, config::NonNegative());
   s.Get("com_offset", st.com_offset);
   s.Get("torso_rpy", st.torso_rpy, config::InRange(-0.5, 0.5));
+  st.shift_torso_rpy = st.torso_rpy;
+  s.Get("shift_torso_rpy", st.shift_torso_rpy, config::InRange(-0.5, 0.5));
+  s.Get("shift_com_lateral_weight", st.shift_com_lateral_weight, config::NonNegative());
   s.Get("swing_lift", st.swing_lift);
+  s.Get("swing_rpy", st.swing_rpy, config::InRange(-1.5, 1.5));
+  s.Get("lift_height_fraction", st.lift_height_fraction, config::InRange(0.05, 1.0));
+  s.Get("lift_horizontal_start", st.lift_horizontal_start, config::InRange(0.0, 0.95));
   Get5(s, "swing_posture", st.swing_posture);
   if (st.com_offset.z() <= 0.2) s.Fail("com_offset", "z (CoM height) must be > 0.2 m");
 

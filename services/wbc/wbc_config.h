@@ -57,6 +57,11 @@ struct ContactConfig {
   double joint_limit_margin = 0.05;
   double knee_min = 0.15;           ///< knee kept bent at least this much (no straight-leg singularity) [rad]
   double limit_horizon = 0.08;      ///< [s]
+  /// Shift phase, the swing foot rolling on its inner edge: true lets its CoP anywhere in the sole
+  /// (5 kinematic rows, the roll is a few mrad, inside the ground's compliance); false puts the CoP
+  /// on the edge line (6th row: no torque about the edge). With the hips 0.12 m apart the edge is
+  /// only 0.01 m from the CoM's start, too close for the ZMP to push the CoM over (docs/wbc.md).
+  bool edge_cop_whole_sole = true;
 };
 
 /// The stand planner: double support -> shift the CoM -> lift the swing foot -> hold.
@@ -77,9 +82,25 @@ struct StandConfig {
   /// Torso orientation target: roll towards the stance side, pitch forward, yaw towards the
   /// stance side [rad].
   Eigen::Vector3d torso_rpy{0.25, 0.0, 0.0};
+  /// Torso target at the end of the shift (same convention); with both feet down the CoM moves
+  /// sideways only by the torso roll (hips +-0.06 m: ~0.11 m per rad), so the shift rolls as far
+  /// as the stance hip-roll limit allows; the lift then blends it to torso_rpy [rad].
+  Eigen::Vector3d shift_torso_rpy{0.25, 0.0, 0.0};
+  /// Weight scale of the CoM task's lateral (W y) row before the lift: the lateral CoM follows the
+  /// torso roll instead of fighting it [-].
+  double shift_com_lateral_weight = 1.0;
   /// Swing foot hold position relative to its lift-off position: x forward, y towards the stance
   /// side, z up [m].
   Eigen::Vector3d swing_lift{0.0, 0.0, 0.06};
+  /// Swing foot orientation at the end of the lift, about the stance foot's heading: roll and yaw
+  /// towards the stance side, pitch (toe down) forward [rad]. With no ankle roll the swing sole
+  /// cannot stay flat when the swing leg crosses; this keeps the orientation task consistent with
+  /// swing_posture (docs/wbc.md).
+  Eigen::Vector3d swing_rpy{0.0, 0.0, 0.0};
+  /// Lift shape: the height rises over the first lift_height_fraction of lift_time, the horizontal
+  /// motion starts at lift_horizontal_start of lift_time (the sole clears the ground first) [-].
+  double lift_height_fraction = 0.5;
+  double lift_horizontal_start = 0.25;
   /// Swing foot hold posture: hip yaw, hip roll (both towards the stance side), hip pitch, knee,
   /// ankle pitch [rad]; the posture regulariser's target for the swing leg in lift and hold.
   Eigen::Matrix<double, 5, 1> swing_posture{(Eigen::Matrix<double, 5, 1>() << 0.0, 0.0, -0.5, 1.0,

@@ -139,9 +139,11 @@ void WholeBodyController::BuildLevel1(const StandTargets& g) {
           A.block<1, Layout::kNv>(row + 3 + k, Layout::kQdd) = e.transpose() * J.bottomRows<3>();
           b(row + 3 + k) = -e.dot(Jdv.tail<3>()) - kd * e.dot(w);
         }
-        const Eigen::Vector3d ex = R.col(0);
-        A.block<1, 3>(row + 5, Layout::Wrench(f)) = -(ex.cross(r)).transpose();
-        A.block<1, 3>(row + 5, Layout::Wrench(f) + 3) = ex.transpose();
+        if (!config_.contact.edge_cop_whole_sole) {
+          const Eigen::Vector3d ex = R.col(0);
+          A.block<1, 3>(row + 5, Layout::Wrench(f)) = -(ex.cross(r)).transpose();
+          A.block<1, 3>(row + 5, Layout::Wrench(f) + 3) = ex.transpose();
+        }
         b(row + 5) = 0.0;
         break;
       }
@@ -189,7 +191,7 @@ void WholeBodyController::BuildLevel2(const StandTargets& g) {
   A.block<3, 3>(3, Layout::kBase + 3).setIdentity();
   b.segment<3>(3) = k.torso_kp.cwiseProduct(e_R) + k.torso_kd.cwiseProduct(g.w_torso - w) +
                     g.dw_torso;
-  w_[1].head<3>().setConstant(config_.weights.com);
+  w_[1].head<3>() = config_.weights.com * g.com_weight;
   w_[1].tail<3>().setConstant(config_.weights.torso);
   m_[1] = 6;
   out_.com_error = e_com;
@@ -257,7 +259,7 @@ void WholeBodyController::AddFootInequalities(int foot, double min_force, int& r
     u_[1][row + k] = kInf;
   }
   l_[1][row + 8] = min_force;
-  if (mode == FootMode::kEdge) {
+  if (mode == FootMode::kEdge && !c.edge_cop_whole_sole) {
     // The CoP sits on the inner edge by the level-1 row: no lateral ZMP rows for this foot.
     l_[1][row + 2] = -kInf;
     l_[1][row + 3] = -kInf;
@@ -292,7 +294,8 @@ void WholeBodyController::BuildLevel3(const StandTargets& g, const SwingReferenc
     A.block<6, Layout::kNv>(0, Layout::kQdd) = J;
     b.head<3>() = k.swing_kp.cwiseProduct(e_p) + k.swing_kd.cwiseProduct(v_ref - vel.head<3>()) +
                   a_ref - data_.J_F_dot_v[sw].head<3>();
-    b.segment<3>(3) = k.swing_rot_kp.cwiseProduct(e_R) - k.swing_rot_kd.cwiseProduct(vel.tail<3>()) -
+    b.segment<3>(3) = k.swing_rot_kp.cwiseProduct(e_R) +
+                      k.swing_rot_kd.cwiseProduct(g.w_swing - vel.tail<3>()) + g.dw_swing -
                       data_.J_F_dot_v[sw].tail<3>();
     w.head<3>() = wt.swing_position * g.swing_weight;
     w.segment<3>(3).setConstant(wt.swing_orientation);
