@@ -264,15 +264,22 @@ int DoMain(int argc, char** argv) {
     return rc == 0 ? kExitOk : kExitUsage;
   }
 
+  // A bad config or URDF refuses the start (exit 2); a failure while running is exit 1.
+  std::unique_ptr<EstimatorProcess> process;
   try {
     stork::log::Init("stork-estimator", log_level, log_file);
     if (config_path.empty()) config_path = DefaultConfigPath();
     const est::EstimatorFileConfig config = est::LoadEstimatorConfig(config_path);
     spdlog::info("config {}", config_path);
+    process = std::make_unique<EstimatorProcess>(config, stork::dds::ParseMode(mode), kind == "perfect");
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitUsage;
+  }
+  try {
     signal(SIGINT, OnSignal);
     signal(SIGTERM, OnSignal);
-    EstimatorProcess process(config, stork::dds::ParseMode(mode), kind == "perfect");
-    return process.Run();
+    return process->Run();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitFailure;
