@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -57,8 +58,7 @@ struct Counters {
   double max_solve_us = 0.0;
 };
 
-int Run(const stork::planner::PlannerConfig& config, stork::dds::Mode mode) {
-  stork::planner::SwingPlanner planner(config);
+int Run(stork::planner::SwingPlanner& planner, stork::dds::Mode mode) {
   const auto& p = planner.config().tpmpc;
   spdlog::info("TP-MPC: {} stance, horizon {} x {} s = {} s, {} variables, {} constraints",
                p.stance == stork::Foot::kLeft ? "left" : "right", p.horizon, p.dt,
@@ -122,7 +122,9 @@ int DoMain(int argc, char** argv) {
   app.add_option("--mode", mode_name, "timing mode")
       ->check(CLI::IsMember({"lockstep", "realtime"}))
       ->capture_default_str();
-  app.add_option("--log-level", log_level, "trace|debug|info|warn|error")->capture_default_str();
+  app.add_option("--log-level", log_level, "trace|debug|info|warn|error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
+      ->capture_default_str();
   app.add_option("--log-file", log_file, "append the log to this file too");
   try {
     app.parse(argc, argv);
@@ -133,16 +135,18 @@ int DoMain(int argc, char** argv) {
   stork::log::Init("stork-planner", log_level, log_file);
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
-  stork::planner::PlannerConfig config;
+  // A bad config or URDF refuses the start (exit 2); a failure while running is exit 1.
+  std::unique_ptr<stork::planner::SwingPlanner> planner;
   try {
-    config = stork::planner::LoadPlannerConfig(config_path);
-  } catch (const stork::config::ConfigError& e) {
+    planner = std::make_unique<stork::planner::SwingPlanner>(
+        stork::planner::LoadPlannerConfig(config_path));
+  } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitUsage;
   }
   spdlog::info("config {}", config_path);
   try {
-    return Run(config, stork::dds::ParseMode(mode_name));
+    return Run(*planner, stork::dds::ParseMode(mode_name));
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitFailure;
