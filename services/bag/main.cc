@@ -16,6 +16,7 @@
 #include <spdlog/spdlog.h>
 
 #include "bag_tools.h"
+#include "log/cli.h"
 #include "log/log.h"
 #include "mcap_recover.h"
 #include "player.h"
@@ -66,12 +67,12 @@ int DoMain(int argc, char** argv) {
   record->add_option("--compression", rec_compression, "chunk compression: zstd, lz4 or none")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
   record->add_option("--duration", rec.duration_s, "stop after S seconds (default: until SIGINT)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   record->add_option("--chunk-size", rec.chunk_size, "uncompressed bytes per chunk (default 1 MiB)")
       ->check(CLI::Range(std::uint64_t{1024}, std::uint64_t{256} << 20));
   record->add_option("--chunk-age", rec.chunk_max_age_s,
                      "close a chunk after at most S seconds (default 0.5): bounds loss on a kill")
-      ->check(CLI::Range(0.01, 3600.0));
+      ->check(stork::cli::FiniteRange(0.01, 3600.0));
   record->add_option("--qos-file", rec.qos_file, "Fast DDS XML profiles (default: stork_qos.xml)");
 
   // play
@@ -80,20 +81,20 @@ int DoMain(int argc, char** argv) {
   auto* play_cmd = app.add_subcommand("play", "republish a bag with its recorded timing");
   play_cmd->add_option("file", play.input, "MCAP file")->required()->check(CLI::ExistingFile);
   play_cmd->add_option("--rate", play.rate, "playback speed factor (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   play_cmd->add_option("--start", play.start_s, "start S seconds after the first message")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   play_cmd->add_option("--end", play_end, "end S seconds after the first message")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   play_cmd->add_option("--topics", play.topics, "only these topics (comma-separated)")->delimiter(',');
   play_cmd->add_flag("--loop", play.loop, "repeat until SIGINT");
   play_cmd->add_option("--wait-readers", play.wait_readers,
                        "wait until every topic has N matched readers (default 0)")
       ->check(CLI::Range(0, 1000));
   play_cmd->add_option("--wait-timeout", play.wait_timeout_s, "longest wait for readers, s (default 10)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   play_cmd->add_option("--delay", play.delay_s, "pause before the first message, s (default 0.5)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   play_cmd->add_option("--qos-file", play.qos_file, "Fast DDS XML profiles (default: stork_qos.xml)");
 
   // info
