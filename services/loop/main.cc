@@ -7,7 +7,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "config/config.h"
 #include "in_process_loop.h"
+#include "log/cli.h"
 
 namespace {
 
@@ -22,22 +24,25 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::IsMember({"tpmpc", "wbc-only"}))->capture_default_str();
   app.add_option("--estimator", estimator, "kf | perfect")
       ->check(CLI::IsMember({"kf", "perfect"}))->capture_default_str();
-  app.add_option("--ball-mass", mass, "ball mass [kg]; 0 = no ball")->check(CLI::NonNegativeNumber);
+  app.add_option("--ball-mass", mass, "ball mass [kg]; 0 = no ball")->check(stork::cli::NonNegative());
   app.add_option("--from", from, "ball direction: front | side")
       ->check(CLI::IsMember({"front", "side"}))->capture_default_str();
   app.add_option("--hit-time", opt.hit_time, "ball release time [s] (contact ~0.5 s later)")
-      ->capture_default_str();
-  app.add_option("--duration", opt.duration, "simulated time [s]")->capture_default_str();
+      ->check(stork::cli::NonNegative())->capture_default_str();
+  app.add_option("--duration", opt.duration, "simulated time [s]")
+      ->check(stork::cli::Positive())->capture_default_str();
   app.add_option("--config-dir", opt.config_dir, "folder of sim/estimator/planner/wbc.yaml")
       ->capture_default_str();
   app.add_option("--json", json, "write the summary (JSON) here");
   app.add_option("--csv", csv, "write per-tick traces (CSV) here");
   app.add_flag("--no-stop", [&](std::int64_t) { opt.stop_on_failure = false; },
                "keep simulating after a failure");
-  app.add_option("--bisect-lo", bisect_lo, "bisect the largest survived ball mass from here [kg]");
-  app.add_option("--bisect-hi", bisect_hi, "... to here [kg]");
-  app.add_option("--bisect-tol", bisect_tol, "... to this tolerance [kg]")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  app.add_option("--bisect-lo", bisect_lo, "bisect the largest survived ball mass from here [kg]")
+      ->check(stork::cli::NonNegative());
+  app.add_option("--bisect-hi", bisect_hi, "... to here [kg]")->check(stork::cli::NonNegative());
+  app.add_option("--bisect-tol", bisect_tol, "... to this tolerance [kg]")
+      ->check(stork::cli::Positive())->capture_default_str();
+  if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
 
   opt.scheme = stork::wbc::ParseScheme(scheme);
   opt.kalman_filter = estimator == "kf";
@@ -100,6 +105,9 @@ int DoMain(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return DoMain(argc, argv);
+  } catch (const stork::config::ConfigError& e) {  // a bad sim/estimator/planner/wbc.yaml
+    std::cerr << "stork-loop: " << e.what() << "\n";
+    return stork::cli::kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "stork-loop: " << e.what() << "\n";
     return 1;
