@@ -40,6 +40,8 @@ std::string LoopSummary::ToJson() const {
     << "  \"one_foot_time\": " << one_foot_time << ",\n"
     << "  \"hold_time\": " << hold_time << ",\n"
     << "  \"max_com_error_hold\": " << max_com_error_hold << ",\n"
+    << "  \"max_com_error_hold_xy\": " << max_com_error_hold_xy << ",\n"
+    << "  \"max_com_error_hold_z\": " << max_com_error_hold_z << ",\n"
     << "  \"impulse\": " << impulse << ",\n"
     << "  \"peak_force\": " << peak_force << ",\n"
     << "  \"contact_time\": " << contact_time << ",\n"
@@ -218,8 +220,14 @@ LoopSummary InProcessLoop::Run() {
     const std::optional<sim::DisturbanceOutcome>& dist = sim_->CurrentDisturbance();
     const bool hit = dist && dist->contact_start_time >= 0.0;
     if (out.phase == wbc::StandPhase::kHold && t > hold_start + 1.0 && !hit) {
-      sum.max_com_error_hold =
-          std::max(sum.max_com_error_hold, (out.com_target - truth.com_position).norm());
+      // Relative to the stance foot, so that an estimator's base drift (which moves the target
+      // with the measured foot) is not counted as CoM error: the true CoM against the target.
+      const int st = static_cast<int>(wbc_->stand().stance());
+      const Eigen::Vector3d e = (out.com_target - out.stance_position) -
+                                (truth.com_position - truth.foot_position[st]);
+      sum.max_com_error_hold = std::max(sum.max_com_error_hold, e.norm());
+      sum.max_com_error_hold_xy = std::max(sum.max_com_error_hold_xy, e.head<2>().norm());
+      sum.max_com_error_hold_z = std::max(sum.max_com_error_hold_z, std::abs(e.z()));
     }
     if (hit) {
       sum.max_com_excursion = std::max(sum.max_com_excursion, truth.com_excursion);

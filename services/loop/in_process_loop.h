@@ -44,6 +44,8 @@ struct LoopSummary {
   double one_foot_time = -1.0;  ///< first tick of the simulator's one-foot phase [s]
   double hold_time = 0.0;       ///< time in the one-foot phase [s]
   double max_com_error_hold = 0.0;  ///< max |CoM target - CoM| over the hold, 1 s after it starts [m]
+  double max_com_error_hold_xy = 0.0;  ///< ... horizontal part [m]
+  double max_com_error_hold_z = 0.0;   ///< ... vertical part [m]
   double impulse = 0.0;         ///< ball impulse delivered [N s]
   double peak_force = 0.0;      ///< [N]
   double contact_time = -1.0;   ///< ball contact start [s]

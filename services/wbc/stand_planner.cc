@@ -118,6 +118,11 @@ const StandTargets& StandPlanner::Update(double t,
   const double t_shift = stand_.settle_time;
   const double t_lift = t_shift + stand_.lift_fraction * stand_.shift_time;
   const double t_hold = hold_start_time();
+  // Targets follow the stance sole as it is measured now: an estimator's base-position drift
+  // moves the measured feet and CoM together, so CoM-minus-foot stays drift-free. Captured
+  // positions are stored relative to the drift at their capture.
+  const Eigen::Vector3d drift =
+      X_WF[st] * Eigen::Vector3d(contact_.sole_centre_x, 0.0, -contact_.sole_depth) - sole_centre_;
 
   // Before the lift: CoM x, z and the torso blend over the shift; the lateral CoM row is weighted
   // down (it follows the torso roll). From the lift: the CoM blends from where the shift left it
@@ -135,7 +140,7 @@ const StandTargets& StandPlanner::Update(double t,
     g.w_torso = b.ds * axis_W;
     g.dw_torso = b.dds * axis_W;
   } else {
-    if (!lift_captured_) com_lift_ = com;
+    if (!lift_captured_) com_lift_ = com - drift;
     const Blend b = Quintic(t - t_lift, stand_.lift_time);
     const Eigen::Vector3d dcom = com_hold_ - com_lift_;
     g.com_p = com_lift_ + b.s * dcom;
@@ -147,6 +152,7 @@ const StandTargets& StandPlanner::Update(double t,
     g.w_torso = b.ds * axis_W;
     g.dw_torso = b.dds * axis_W;
   }
+  g.com_p += drift;
   g.mode[st] = FootMode::kFlat;
   g.min_force[st] = contact_.min_normal_force;
   g.min_force[sw] = contact_.min_normal_force;
@@ -171,7 +177,7 @@ const StandTargets& StandPlanner::Update(double t,
   } else {
     if (!lift_captured_) {
       q_lift_ = q;
-      swing_p0_ = X_WF[sw].translation();
+      swing_p0_ = X_WF[sw].translation() - drift;
       R_swing0_ = X_WF[sw].rotation();
       Eigen::Vector3d heading = X_WF[st].rotation().col(0);
       heading.z() = 0.0;
@@ -220,7 +226,7 @@ const StandTargets& StandPlanner::Update(double t,
       // Hold: the swing reference is where the foot is when the hold starts (the paper's
       // "initial value" of the WBC-only baseline).
       if (!hold_captured_) {
-        swing_p1_ = X_WF[sw].translation();
+        swing_p1_ = X_WF[sw].translation() - drift;
         R_swing0_ = X_WF[sw].rotation();
         q_lift_.segment<5>(o) = q_hold_.segment<5>(o);
         hold_captured_ = true;
@@ -236,6 +242,7 @@ const StandTargets& StandPlanner::Update(double t,
       g.posture = q_lift_;
     }
   }
+  if (g.swing_active) g.swing_p += drift;
   return g;
 }
 

@@ -371,6 +371,7 @@ const WbcOutput& WholeBodyController::Step(const FloatingBaseState& state,
   out_.phase = g.phase;
   out_.com_target = g.com_p;
   out_.com = data_.p_WCm;
+  out_.stance_position = data_.X_WF[static_cast<int>(stand_.stance())].translation();
   out_.com_velocity = data_.v_WCm;
   out_.angular_momentum = data_.h_G.tail<3>();
 

@@ -74,6 +74,7 @@ struct WbcOutput {
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero(); ///< [m/s]
   Eigen::Vector3d swing_target = Eigen::Vector3d::Zero(); ///< swing reference tracked [m]
   Eigen::Vector3d swing_position = Eigen::Vector3d::Zero();  ///< measured swing foot [m]
+  Eigen::Vector3d stance_position = Eigen::Vector3d::Zero(); ///< measured stance foot frame origin [m]
   Eigen::Vector3d angular_momentum = Eigen::Vector3d::Zero();  ///< centroidal, W [kg m^2/s]
   VectorY solution = VectorY::Zero();  ///< Y of the last successful solve
   double solve_time_us = 0.0;  ///< dynamics update + three levels + torques [us]

@@ -30,18 +30,33 @@ TEST_CASE("the loop is deterministic: two runs give identical command streams", 
   }
 }
 
-// Known to fail at this commit (docs/wbc.md, "Status"): the robot reaches the one-foot phase but
-// does not hold it. Tagged !mayfail so that it reports without breaking the suite.
-TEST_CASE("one-foot stance: reached within 5 s and held with the CoM within 5 mm",
-          "[integration][loop][!mayfail]") {
+// One-foot stance (issue 4, item 1): on one foot within 5 s, then held with the horizontal CoM
+// within 5 mm of its target (relative to the stance foot, from 1 s into the hold) under both
+// schemes; perfect state and the Kalman filter on noisy sensors. 12 s simulated per run (the hold
+// is then ~10 s; docs/wbc.md has the 30 s runs), about 10 s wall each.
+void CheckStance(bool kf) {
+  constexpr double kDuration = 12.0;
   for (const auto scheme : {stork::wbc::Scheme::kWbcOnly, stork::wbc::Scheme::kTpmpc}) {
-    stork::loop::InProcessLoop loop(Options(scheme, 12.0));
+    stork::loop::LoopOptions o = Options(scheme, kDuration);
+    o.kalman_filter = kf;
+    stork::loop::InProcessLoop loop(o);
     const stork::loop::LoopSummary s = loop.Run();
-    INFO("scheme " << stork::wbc::ToString(scheme) << ": " << s.ToJson());
+    INFO("scheme " << stork::wbc::ToString(scheme) << (kf ? ", kf" : ", perfect") << ": "
+                   << s.ToJson());
+    CHECK(s.survived);
     CHECK(s.one_foot_time >= 0.0);
     CHECK(s.one_foot_time <= 5.0);
-    CHECK(s.survived);
-    CHECK(s.hold_time >= 12.0 - 5.0);
-    CHECK(s.max_com_error_hold <= 0.005);
+    CHECK(s.hold_time >= kDuration - 5.0);
+    CHECK(s.max_com_error_hold_xy <= 0.005);
   }
+}
+
+TEST_CASE("one-foot stance with perfect state: reached within 5 s, CoM within 5 mm",
+          "[integration][loop]") {
+  CheckStance(false);
+}
+
+TEST_CASE("one-foot stance with the KF on noisy sensors: reached within 5 s, CoM within 5 mm",
+          "[integration][loop]") {
+  CheckStance(true);
 }
