@@ -5,6 +5,8 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <spdlog/spdlog.h>
 
+#include "dds/security.h"
+
 namespace fdds = eprosima::fastdds::dds;
 
 namespace stork::dds {
@@ -13,10 +15,33 @@ Participant::Participant(const ParticipantOptions& options) : mode_(options.mode
   LoadQosProfiles(ResolveQosFile(options.qos_file));
   domain_id_ = ResolveDomainId(options.domain_id);
   const std::string profile = ParticipantProfile(mode_);
-  participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
-      static_cast<fdds::DomainId_t>(domain_id_), profile);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  const SecurityConfig security = ResolveSecurity(options.process_name);
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(profile, qos) !=
+      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("no participant profile " + profile + " in the loaded QoS file");
+  }
+  const bool transport_override = ApplyTransportOverride(qos);
+  if (security.enabled || transport_override) {
+    // The profile's QoS plus the dds.sec.* properties / transports, nothing else (security.h).
+    AddSecurityProperties(security, qos);
+    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos);
+  } else {
+    participant_ = factory->create_participant_with_profile(
+        static_cast<fdds::DomainId_t>(domain_id_), profile);
+  }
   if (participant_ == nullptr) {
-    throw std::runtime_error("cannot create DDS participant from profile " + profile);
+    throw std::runtime_error("cannot create DDS participant from profile " + profile +
+                             (security.enabled ? " with DDS-Security identity " + security.identity +
+                                                     " from " + security.dir +
+                                                     " (Fast DDS rejected the certificates, "
+                                                     "governance or permissions; see its log)"
+                                               : std::string()));
+  }
+  secure_ = security.enabled;
+  if (secure_) {
+    spdlog::info("DDS-Security on: identity {} from {}", security.identity, security.dir);
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

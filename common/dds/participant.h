@@ -24,12 +24,16 @@ struct ParticipantOptions {
   Mode mode = Mode::kLockstep;
   std::string qos_file;               ///< empty: ResolveQosFile()
   std::optional<int> domain_id;       ///< overridden by $STORK_DOMAIN_ID
+  /// DDS-Security identity when STORK_SECURE=1 (security.h); empty: $STORK_SECURITY_IDENTITY,
+  /// else the executable's file name.
+  std::string process_name;
 };
 
 class Participant {
  public:
-  /// Loads the QoS file, creates the participant from ParticipantProfile(mode), a publisher and a
-  /// subscriber. Throws std::runtime_error on failure.
+  /// Loads the QoS file, creates the participant from ParticipantProfile(mode) (with the
+  /// DDS-Security properties when STORK_SECURE=1 and the $STORK_DDS_TRANSPORT override, see
+  /// security.h), a publisher and a subscriber. Throws std::runtime_error on failure.
   explicit Participant(const ParticipantOptions& options);
   ~Participant();
   Participant(const Participant&) = delete;
@@ -37,6 +41,8 @@ class Participant {
 
   Mode mode() const { return mode_; }
   int domain_id() const { return domain_id_; }
+  /// True if the participant runs with DDS-Security (authentication, access control, encryption).
+  bool secure() const { return secure_; }
   eprosima::fastdds::dds::DomainParticipant* get() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
@@ -54,6 +60,7 @@ class Participant {
  private:
   Mode mode_;
   int domain_id_ = 0;
+  bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
