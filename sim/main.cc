@@ -29,6 +29,7 @@
 #include "dds/reader.h"
 #include "dds/watchdog.h"
 #include "dds/writer.h"
+#include "log/cli.h"
 #include "log/log.h"
 #include "sim/sim_conversions.h"
 #include "sim/simulator.h"
@@ -504,9 +505,9 @@ int DoMain(int argc, char** argv) {
                  "wait_ground_truth_readers, realtime_max_age_ticks, qos_file");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   app.add_option("--command-timeout", command_timeout, "lockstep: seconds to wait for a tick's command")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   app.add_flag("--strict", strict, "lockstep: a missing command ends the run with exit code 1");
   app.add_option("--wait-ground-truth-readers", wait_truth,
                  "wait for this many GroundTruth readers before tick 0")
@@ -516,7 +517,7 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--startup-timeout", startup_timeout,
                  "seconds to wait for a commander (and GroundTruth readers) before tick 0")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
@@ -558,9 +559,16 @@ int DoMain(int argc, char** argv) {
 
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
+  // A URDF the simulator cannot build (or DDS set-up failing) refuses the start: exit 2.
+  std::unique_ptr<SimProcess> process;
   try {
-    SimProcess process(config, rt);
-    return process.Run();
+    process = std::make_unique<SimProcess>(config, rt);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitUsage;
+  }
+  try {
+    return process->Run();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitFailure;
