@@ -18,6 +18,7 @@
 #include "dds/writer.h"
 #include "disturb_args.h"
 #include "disturb_msg.h"
+#include "log/cli.h"
 #include "log/log.h"
 
 namespace {
@@ -36,7 +37,7 @@ struct Common {
 void AddCommon(CLI::App* sub, Common& c) {
   sub->add_flag("--wait", c.wait, "wait for the simulator's DONE report and print impulse and verdict");
   sub->add_option("--timeout", c.timeout, "give up after this many seconds (default 30)")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   sub->add_option("--log-level", c.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
 }
