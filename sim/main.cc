@@ -6,14 +6,18 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -25,6 +29,7 @@
 #include "dds/reader.h"
 #include "dds/watchdog.h"
 #include "dds/writer.h"
+#include "log/cli.h"
 #include "log/log.h"
 #include "sim/sim_conversions.h"
 #include "sim/simulator.h"
@@ -89,6 +94,10 @@ struct ShellCounters {
   std::uint64_t missing_ticks = 0;      ///< realtime: ticks with no applicable command (fallback)
   std::uint64_t held_ticks = 0;         ///< realtime: ticks that re-applied the newest command (ZOH)
   std::uint64_t overruns = 0;           ///< realtime: ticks that ended after their wall-clock slot
+  /// realtime: ticks whose applied command was computed from SensorData more than
+  /// kStaleCommandTicks ticks old, or that had none (fallback), after the first command arrived
+  std::uint64_t stale_command_ticks = 0;
+  std::uint64_t max_command_age = 0;    ///< realtime: largest age of an applied command [ticks]
   std::uint64_t disturbances = 0;       ///< requests received
   std::uint64_t disturbance_rejects = 0;
 };
@@ -184,7 +193,27 @@ class SimProcess {
     stork::dds::ToMsg(sim_.Sense(), sensor_msg_);
     stork::sim::ToMsg(sim_.Truth(), truth_msg_);
     node_.sensor.Write(sensor_msg_);
+    sensor_sent_ns_[sensor_msg_.header().tick() % kSentRing] = sensor_msg_.header().sent_ns();
     node_.truth.Write(truth_msg_);
+  }
+
+  /// Sensor-to-torque latency of a command that arrived at `arrival_ns`: from the sent_ns of the
+  /// SensorData of the command's tick (if still in the ring) [ns].
+  void RecordLatency(const stork::msg::JointCommand& cmd, std::int64_t arrival_ns) {
+    const std::uint64_t ct = cmd.header().tick();
+    if (ct > sim_.tick() || sim_.tick() - ct >= kSentRing) return;
+    if (latency_ns_.size() < kMaxLatencySamples) {
+      latency_ns_.push_back(arrival_ns - sensor_sent_ns_[ct % kSentRing]);
+    }
+  }
+
+  /// Percentile p (0..1) of the recorded latencies [us] (sorts a copy; exit summary only).
+  double LatencyPercentileUs(double p) const {
+    if (latency_ns_.empty()) return 0.0;
+    std::vector<std::int64_t> v = latency_ns_;
+    std::sort(v.begin(), v.end());
+    const auto k = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())));
+    return 1e-3 * static_cast<double>(v[k]);
   }
 
   void PublishReport(const stork::sim::DisturbanceOutcome& outcome) {
@@ -194,30 +223,61 @@ class SimProcess {
     node_.report.Write(report_msg_);
   }
 
-  /// Disturbance requests -> the core; reports ACCEPTED/REJECTED now, DONE when finished.
+  /// Disturbance requests -> the core; reports REJECTED at once, ACCEPTED when the request's
+  /// start_time is reached (at once for start_time <= now), DONE when finished. Scheduling by
+  /// simulation time makes a lockstep run's disturbance land on the same tick every time.
   void ServiceDisturbances() {
     while (node_.disturbance.Take(disturbance_msg_)) {
       ++counters_.disturbances;
-      std::string error;
-      const auto request = stork::sim::FromMsg(disturbance_msg_, error, disturbance_rejections_);
-      stork::sim::DisturbanceOutcome outcome;
-      if (!request) {
+      if (!(disturbance_msg_.start_time() > sim_.time() + 0.5 * sim_.config().control_period)) {
+        StartDisturbance(disturbance_msg_);
+      } else if (scheduled_.size() < kMaxScheduled) {
+        spdlog::info("disturbance {} scheduled for t={:.3f} s", disturbance_msg_.id(),
+                     disturbance_msg_.start_time());
+        scheduled_.push_back(disturbance_msg_);
+      } else {
+        stork::sim::DisturbanceOutcome outcome;
         outcome.id = disturbance_msg_.id();
         outcome.state = stork::sim::DisturbanceState::kRejected;
-        outcome.message = error;
-      } else if (const auto* ball = std::get_if<stork::sim::BallSpec>(&*request)) {
-        outcome = sim_.StartBall(*ball);
-      } else {
-        outcome = sim_.StartPush(std::get<stork::sim::PushSpec>(*request));
-      }
-      if (outcome.state == stork::sim::DisturbanceState::kRejected) {
+        outcome.message = "too many scheduled disturbances";
         ++counters_.disturbance_rejects;
-        spdlog::warn("disturbance {} rejected: {}", outcome.id, outcome.message);
-      } else {
-        spdlog::info("disturbance {} accepted at t={:.3f} s", outcome.id, sim_.time());
+        PublishReport(outcome);
       }
-      PublishReport(outcome);
     }
+    for (std::size_t i = 0; i < scheduled_.size();) {
+      if (scheduled_[i].start_time() <= sim_.time() + 0.5 * sim_.config().control_period) {
+        StartDisturbance(scheduled_[i]);
+        scheduled_.erase(scheduled_.begin() + static_cast<std::ptrdiff_t>(i));
+      } else {
+        ++i;
+      }
+    }
+  }
+
+  void StartDisturbance(const stork::msg::Disturbance& msg) {
+    std::string error;
+    const auto request = stork::sim::FromMsg(msg, error, disturbance_rejections_);
+    stork::sim::DisturbanceOutcome outcome;
+    if (!std::isfinite(msg.start_time()) || msg.start_time() < 0.0) {
+      outcome.id = msg.id();
+      outcome.state = stork::sim::DisturbanceState::kRejected;
+      outcome.message = "start_time must be finite and >= 0";
+    } else if (!request) {
+      outcome.id = msg.id();
+      outcome.state = stork::sim::DisturbanceState::kRejected;
+      outcome.message = error;
+    } else if (const auto* ball = std::get_if<stork::sim::BallSpec>(&*request)) {
+      outcome = sim_.StartBall(*ball);
+    } else {
+      outcome = sim_.StartPush(std::get<stork::sim::PushSpec>(*request));
+    }
+    if (outcome.state == stork::sim::DisturbanceState::kRejected) {
+      ++counters_.disturbance_rejects;
+      spdlog::warn("disturbance {} rejected: {}", outcome.id, outcome.message);
+    } else {
+      spdlog::info("disturbance {} accepted at t={:.3f} s", outcome.id, sim_.time());
+    }
+    PublishReport(outcome);
   }
 
   void FinishTick() {
@@ -251,7 +311,9 @@ class SimProcess {
           continue;
         }
         const std::uint64_t ct = command_msg_.header().tick();
-        command_watch_.OnSample(ct, command_msg_.header().sent_ns(), stork::dds::SteadyNowNs(), k);
+        const std::int64_t arrival = stork::dds::SteadyNowNs();
+        command_watch_.OnSample(ct, command_msg_.header().sent_ns(), arrival, k);
+        if (ct == k) RecordLatency(command_msg_, arrival);
         if (ct < k) {
           ++counters_.late_commands;
           spdlog::warn("tick {}: discarded a late command for tick {}", k, ct);
@@ -281,6 +343,7 @@ class SimProcess {
 
   int RunRealtime(std::uint64_t max_ticks) {
     const std::int64_t period_ns = static_cast<std::int64_t>(sim_.config().control_period * 1e9 + 0.5);
+    latency_ns_.reserve(std::min<std::size_t>(max_ticks > 0 ? max_ticks + 1 : 600'000, kMaxLatencySamples));
     std::int64_t slot = stork::dds::SteadyNowNs();
     bool have_hold = false;
     std::uint64_t hold_tick = 0;
@@ -289,9 +352,18 @@ class SimProcess {
     while (!g_stop && (max_ticks == 0 || sim_.tick() < max_ticks)) {
       const std::uint64_t k = sim_.tick();
       ServiceDisturbances();
-      // Newest command (zero-order hold); the core checks finiteness, size and age.
-      const int n = node_.command.TakeLatest(command_msg_);
+      // Newest command (zero-order hold): one taken while waiting for this slot, or newer; the
+      // core checks finiteness, size and age.
+      int n = node_.command.TakeLatest(command_msg_);
       const std::int64_t now = stork::dds::SteadyNowNs();
+      if (n > 0) {
+        RecordLatency(command_msg_, now);  // arrived after the wait below: an upper bound
+      } else if (have_pending_) {
+        command_msg_ = pending_;
+        n = 1;
+      }
+      have_pending_ = false;
+      bool applied = false;
       if (n > 0) {
         command_watch_.OnSample(command_msg_.header().tick(), command_msg_.header().sent_ns(), now, k);
         const auto r = sim_.ApplyCommand(command_msg_.header().tick(), command_msg_.torque().data(),
@@ -300,16 +372,26 @@ class SimProcess {
           hold_ = command_msg_;
           hold_tick = command_msg_.header().tick();
           have_hold = true;
+          applied = true;
         } else {
           spdlog::warn("tick {}: command for tick {} rejected: {}", k, command_msg_.header().tick(), r.message);
         }
-      } else if (have_hold && k - hold_tick <= static_cast<std::uint64_t>(rt_.realtime_max_age_ticks)) {
+      }
+      if (!applied && have_hold && k - hold_tick <= static_cast<std::uint64_t>(rt_.realtime_max_age_ticks)) {
         ++counters_.held_ticks;
         Apply(hold_, k);
-      } else {
+        applied = true;
+      }
+      if (!applied) {
         ++counters_.missing_ticks;
         command_watch_.CheckSilence(now);
         sim_.ApplyFallback();
+      }
+      // Age of the applied command; after the first command, a fallback tick counts as stale.
+      if (have_hold) {
+        const std::uint64_t age = k >= hold_tick ? k - hold_tick : 0;
+        if (applied) counters_.max_command_age = std::max(counters_.max_command_age, age);
+        if (!applied || age > kStaleCommandTicks) ++counters_.stale_command_ticks;
       }
       sim_.Step();
       FinishTick();
@@ -321,6 +403,17 @@ class SimProcess {
         ++counters_.overruns;
         if (after - slot > 10 * period_ns) slot = after;
         continue;
+      }
+      // Until shortly before the slot, sleep on the command reader, so a command's arrival time
+      // is measured when it arrives (sensor-to-torque latency); the newest one is kept.
+      for (;;) {
+        const std::int64_t left = slot - kWakeMarginNs - stork::dds::SteadyNowNs();
+        if (left <= 0 || g_stop) break;
+        if (node_.command.WaitTake(scratch_cmd_, std::chrono::nanoseconds(left))) {
+          RecordLatency(scratch_cmd_, stork::dds::SteadyNowNs());
+          pending_ = scratch_cmd_;
+          have_pending_ = true;
+        }
       }
       timespec ts{};
       ts.tv_sec = slot / 1'000'000'000LL;
@@ -348,11 +441,17 @@ class SimProcess {
       std::printf("  missing/held ticks    %llu/%llu\n", static_cast<unsigned long long>(c.missing_ticks),
                   static_cast<unsigned long long>(c.held_ticks));
       std::printf("  overruns              %llu\n", static_cast<unsigned long long>(c.overruns));
+      std::printf("  stale command ticks   %llu (applied command > %d ticks old or none; max age %llu)\n",
+                  static_cast<unsigned long long>(c.stale_command_ticks), static_cast<int>(kStaleCommandTicks),
+                  static_cast<unsigned long long>(c.max_command_age));
     }
     std::printf("  disturbances          %llu (rejected %llu)\n",
                 static_cast<unsigned long long>(c.disturbances),
                 static_cast<unsigned long long>(c.disturbance_rejects));
     std::printf("  command stream        %s\n", command_watch_.Summary().c_str());
+    std::printf("  sensor-to-torque us   p50 %.1f p90 %.1f p99 %.1f p99.9 %.1f max %.1f (%zu samples)\n",
+                LatencyPercentileUs(0.5), LatencyPercentileUs(0.9), LatencyPercentileUs(0.99),
+                LatencyPercentileUs(0.999), LatencyPercentileUs(1.0), latency_ns_.size());
     const auto ce = node_.command.events();
     std::printf("  DDS events            deadline missed %llu, liveliness lost %llu, samples lost %llu, "
                 "write failures %llu\n",
@@ -375,8 +474,19 @@ class SimProcess {
   stork::msg::GroundTruth truth_msg_;
   stork::msg::JointCommand command_msg_;
   stork::msg::JointCommand hold_;
+  stork::msg::JointCommand pending_;      ///< realtime: newest command taken while waiting
+  stork::msg::JointCommand scratch_cmd_;
+  bool have_pending_ = false;
+  static constexpr std::uint64_t kStaleCommandTicks = 2;  ///< issue 4: no applied command older
+  static constexpr std::int64_t kWakeMarginNs = 50'000;   ///< stop waiting this long before a slot
+  static constexpr std::uint64_t kSentRing = 256;         ///< SensorData sent_ns kept per tick
+  static constexpr std::size_t kMaxLatencySamples = 4'000'000;
+  std::array<std::int64_t, kSentRing> sensor_sent_ns_{};
+  std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]
   stork::msg::Disturbance disturbance_msg_;
   stork::msg::DisturbanceReport report_msg_;
+  static constexpr std::size_t kMaxScheduled = 16;
+  std::vector<stork::msg::Disturbance> scheduled_;  ///< requests waiting for their start_time
 };
 
 int DoMain(int argc, char** argv) {
@@ -395,9 +505,9 @@ int DoMain(int argc, char** argv) {
                  "wait_ground_truth_readers, realtime_max_age_ticks, qos_file");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
-      ->check(CLI::NonNegativeNumber);
+      ->check(stork::cli::NonNegative());
   app.add_option("--command-timeout", command_timeout, "lockstep: seconds to wait for a tick's command")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   app.add_flag("--strict", strict, "lockstep: a missing command ends the run with exit code 1");
   app.add_option("--wait-ground-truth-readers", wait_truth,
                  "wait for this many GroundTruth readers before tick 0")
@@ -407,7 +517,7 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   app.add_option("--startup-timeout", startup_timeout,
                  "seconds to wait for a commander (and GroundTruth readers) before tick 0")
-      ->check(CLI::PositiveNumber);
+      ->check(stork::cli::Positive());
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
@@ -449,9 +559,16 @@ int DoMain(int argc, char** argv) {
 
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
+  // A URDF the simulator cannot build (or DDS set-up failing) refuses the start: exit 2.
+  std::unique_ptr<SimProcess> process;
   try {
-    SimProcess process(config, rt);
-    return process.Run();
+    process = std::make_unique<SimProcess>(config, rt);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return kExitUsage;
+  }
+  try {
+    return process->Run();
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitFailure;
