@@ -8,3 +8,19 @@ target_include_directories(stork_wbc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stork_wbc_core
   PUBLIC stork_dynamics stork_model stork_qp stork_types Eigen3::Eigen
   PRIVATE stork_config stork_warnings)
+
+# ---- stork-wbc: the process (owner: stack integration; this block only) ----------------------
+# IDL <-> core conversions (a library, so tests can use them) and a thin main. Links stork_loop
+# for stork::loop::SampleSwingPlan, the one function that turns a SwingPlan into the swing
+# reference (shared with the in-process loop so both give the same reference).
+add_library(stork_wbc_conversions STATIC wbc_conversions.cc)
+target_link_libraries(stork_wbc_conversions
+  PUBLIC stork_wbc_core stork_planner_core stork_dds
+  PRIVATE stork_warnings)
+add_executable(stork-wbc main.cc)
+target_compile_definitions(stork-wbc PRIVATE
+  STORK_DEFAULT_WBC_CONFIG="${STORK_SOURCE_DIR}/deploy/config/wbc.yaml")
+target_link_libraries(stork-wbc PRIVATE
+  stork_wbc_conversions stork_loop stork_wbc_core stork_dds stork_log stork_config CLI11::CLI11
+  stork_warnings)
+# ---- end stork-wbc ----------------------------------------------------------------------------
