@@ -63,8 +63,13 @@ def run_json(cmd, json_path, progress, label):
     p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t0
     if p.returncode not in (0, 3) or not os.path.exists(json_path):
+        # Recorded as a failed run (failure "run_error"), never as a survival; the sweep goes on.
         progress.tick(f"{label}: ERROR rc={p.returncode}")
-        raise RuntimeError(f"{' '.join(cmd)} failed (rc {p.returncode}): {p.stderr[-2000:]}")
+        sys.stderr.write(f"{' '.join(cmd)} failed (rc {p.returncode}): {p.stderr[-1000:]}\n")
+        return {"survived": False, "failure": f"run_error (exit {p.returncode}): {p.stderr.strip()[-200:]}",
+                "impulse": None, "max_com_excursion": None, "recovery_time": -1.0, "wall_cmd_s": wall,
+                "mpc_us_p50": None, "mpc_us_p99": None, "mpc_us_max": None,
+                "wbc_us_p50": None, "wbc_us_p99": None, "wbc_us_max": None}
     with open(json_path) as f:
         s = json.load(f)
     s["wall_cmd_s"] = wall

@@ -18,8 +18,8 @@ PAPER_MASSES = {"front": [9.0, 11.0], "side": [2.7, 3.2]}
 PAPER_SURVIVES = {("tpmpc", 9.0): True, ("wbc-only", 9.0): True, ("tpmpc", 11.0): True,
                   ("wbc-only", 11.0): False, ("tpmpc", 2.7): True, ("wbc-only", 2.7): True,
                   ("tpmpc", 3.2): True, ("wbc-only", 3.2): False}
-HIT_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "2.5"))      # ball release [s]; contact ~0.5 s later
-DURATION = float(os.environ.get("STORK_EXP_DURATION", "6.6"))     # contact + 3 s recovery window + margin
+HIT_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.0"))      # ball release [s]; contact ~0.5 s later; the hold starts ~3.0 s
+DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))     # contact + 3 s recovery window + margin
 BISECT_STEPS = int(os.environ.get("STORK_EXP_BISECT_STEPS", "6"))
 BISECT_RANGE = {"front": (1.0, 25.0), "side": (0.25, 8.0)}        # [kg]
 FIG_WINDOW = 2.5  # seconds of trace shown from the release
@@ -196,9 +196,11 @@ def discussion(summary):
     for d, bnd in sorted(summary["capture_point_bound"].items()):
         imp = [r["impulse_Ns"] for r in summary["runs"] if r["direction"] == d and r["survived"] and r["impulse_Ns"]]
         if imp:
+            above = max(imp) > bnd["impulse_bound_Ns"]
             text.append(f"- {d}: the largest survived impulse is {max(imp):.2f} N s against an ankle-only "
-                        f"bound of {bnd['impulse_bound_Ns']:.2f} N s; survivals above the bound need the hip/swing-leg "
-                        "(angular momentum) strategy the paper's TP-MPC exploits.")
+                        f"bound of {bnd['impulse_bound_Ns']:.2f} N s: "
+                        + ("above it, so more than the ankle strategy (hip / swing leg, angular momentum) is used."
+                           if above else "below it: the controller does not yet reach what an ankle-only strategy allows."))
     text.append("- The traces are the simulator's ground truth (CoM, centroidal angular momentum about the CoM "
                 "in W); the swing-foot reference is what the WBC tracked (the TP-MPC plan sampled at the WBC's "
                 "lookahead, or the constant hold reference under WBC-only).")

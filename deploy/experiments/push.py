@@ -14,8 +14,8 @@ SCHEMES = ["tpmpc", "wbc-only"]
 DURATIONS = [0.05, 0.1, 0.2, 0.4]                      # [s]
 FORCES = {"front": [25.0, 50.0, 100.0, 200.0, 400.0],  # [N]; impulses 1.25 .. 160 N s
           "side": [10.0, 25.0, 50.0, 100.0, 200.0]}    # [N]; impulses 0.5 .. 80 N s
-PUSH_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "3.0"))   # push start [s]
-DURATION = float(os.environ.get("STORK_EXP_DURATION", "6.6"))    # push + 3 s recovery + margin
+PUSH_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.5"))   # push start [s] (the hold starts ~3.0 s)
+DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))    # push + 3 s recovery + margin
 if os.environ.get("STORK_EXP_QUICK"):  # development: 2 x 2 grid
     DURATIONS = DURATIONS[1:3]
     FORCES = {k: v[1:3] for k, v in FORCES.items()}
