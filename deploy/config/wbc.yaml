@@ -28,7 +28,7 @@ weights:                       # diagonal Q_i of (62) inside a level [-]
   swing_position: 1.0          # level 3, swing foot position (72)-(75)
   swing_orientation: 0.3       # level 3, swing foot orientation
   wrench: 0.003                # level 3, contact wrench (76)-(77) [per N]
-  posture: 0.05                # level 3, joint posture
+  posture: 0.5                 # tuned (default 0.05): level 3, joint posture
 
 contact:
   sole_length: 0.22            # along x of the foot frame [m]
@@ -52,6 +52,7 @@ stand:                         # double support -> shift -> lift -> hold (target
   lift_fraction: 1.0           # tuned (default 0.45): the lift starts at this fraction of the shift [-]
   lift_height_fraction: 0.5    # the swing height rises over this fraction of the lift [-]
   lift_horizontal_start: 0.25  # the swing foot's horizontal motion starts at this fraction of the lift [-]
+  lift_com_start: 0.5          # tuned (default 0): the CoM/torso blend to the hold starts here in the lift, so the swing leg lifts forward before the lateral CoM task crosses it (else it crosses behind) [-]
   shift_min_stance_force: 60.0 # stance foot normal force lower bound while the swing foot touches [N]
   com_offset: [0.0, 0.0, 0.60]   # tuned (default [0, 0.02, 0.58]): CoM target from the stance sole centre: x fwd, y to the swing side, z height [m]
   torso_rpy: [0.21, -0.02, 0.0]  # tuned (default [0.25, 0, 0]): hold torso target: roll and yaw towards the stance side, pitch fwd [rad]

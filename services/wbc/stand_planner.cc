@@ -141,7 +141,8 @@ const StandTargets& StandPlanner::Update(double t,
     g.dw_torso = b.dds * axis_W;
   } else {
     if (!lift_captured_) com_lift_ = com - drift;
-    const Blend b = Quintic(t - t_lift, stand_.lift_time);
+    const double t_com = stand_.lift_com_start * stand_.lift_time;
+    const Blend b = Quintic(t - t_lift - t_com, stand_.lift_time - t_com);
     const Eigen::Vector3d dcom = com_hold_ - com_lift_;
     g.com_p = com_lift_ + b.s * dcom;
     g.com_v = b.ds * dcom;

@@ -83,7 +83,7 @@ WbcConfig Parse(const Section& root) {
   const Section s = root.Sub("stand");
   s.RejectUnknownKeys({"stance_foot", "settle_time", "shift_time", "lift_time", "lift_fraction", "shift_min_stance_force", "com_offset",
                        "torso_rpy", "swing_lift", "swing_rpy", "swing_posture",
-                       "lift_height_fraction", "lift_horizontal_start",
+                       "lift_height_fraction", "lift_horizontal_start", "lift_com_start",
                        "shift_torso_rpy", "shift_com_lateral_weight"});
   StandConfig& st = cfg.stand;
   std::string stance = "left";
@@ -103,6 +103,7 @@ WbcConfig Parse(const Section& root) {
   s.Get("swing_rpy", st.swing_rpy, config::InRange(-1.5, 1.5));
   s.Get("lift_height_fraction", st.lift_height_fraction, config::InRange(0.05, 1.0));
   s.Get("lift_horizontal_start", st.lift_horizontal_start, config::InRange(0.0, 0.95));
+  s.Get("lift_com_start", st.lift_com_start, config::InRange(0.0, 0.95));
   Get5(s, "swing_posture", st.swing_posture);
   if (st.com_offset.z() <= 0.2) s.Fail("com_offset", "z (CoM height) must be > 0.2 m");
 

@@ -101,6 +101,9 @@ struct StandConfig {
   /// motion starts at lift_horizontal_start of lift_time (the sole clears the ground first) [-].
   double lift_height_fraction = 0.5;
   double lift_horizontal_start = 0.25;
+  /// The CoM and torso blend from the shift to the hold starts at this fraction of lift_time, so
+  /// that the swing leg is lifted forward (posture) before the lateral CoM task crosses it [-].
+  double lift_com_start = 0.0;
   /// Swing foot hold posture: hip yaw, hip roll (both towards the stance side), hip pitch, knee,
   /// ankle pitch [rad]; the posture regulariser's target for the swing leg in lift and hold.
   Eigen::Matrix<double, 5, 1> swing_posture{(Eigen::Matrix<double, 5, 1>() << 0.0, 0.0, -0.5, 1.0,
