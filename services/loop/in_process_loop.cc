@@ -161,7 +161,7 @@ LoopSummary InProcessLoop::Run() {
     csv << "t,phase,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,swing_x,swing_y,swing_z,"
            "swing_ref_x,swing_ref_y,swing_ref_z,L_x,L_y,L_z,mpc_us,wbc_us,l1,l2,l3,plan_used,"
            "normal_left,normal_right,torso_tilt,excursion,res1,res2,res3,torso_err_x,torso_err_y,"
-           "torso_err_z,q0,q1,q2,q3,q4,q5,q6,q7,q8,q9\n";
+           "torso_err_z,q0,q1,q2,q3,q4,q5,q6,q7,q8,q9,stance_slip,stance_tilt,stance_friction_use\n";
     csv.precision(6);
   }
 
@@ -249,7 +249,11 @@ LoopSummary InProcessLoop::Run() {
           << out.level_residual[1] << ',' << out.level_residual[2] << ','
           << out.torso_error.x() << ',' << out.torso_error.y() << ',' << out.torso_error.z();
       for (int j = 0; j < kNumJoints; ++j) csv << ',' << truth.state.joint_position[j];
-      csv << '\n';
+      // The WBC's commanded stance wrench: |tangential| / normal (W axes; the stance sole is flat).
+      const int st = static_cast<int>(wbc_->stand().stance());
+      const Eigen::Vector3d f_st = out.solution.segment<3>(wbc::Layout::Wrench(st));
+      const double use = f_st.z() > 1e-6 ? f_st.head<2>().norm() / f_st.z() : 0.0;
+      csv << ',' << truth.stance_slip << ',' << truth.stance_tilt << ',' << use << '\n';
     }
     sim_->Step();
     if (options_.stop_on_failure && !sim_->verdict().alive) break;
