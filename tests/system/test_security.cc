@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <stdexcept>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -18,6 +19,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "dds/security.h"
 #include "process.h"
 
 using namespace std::chrono_literals;
@@ -264,4 +266,87 @@ TEST_CASE("security: a loopback capture of a secure run holds no plaintext sampl
   CHECK(secure.with_pattern == secure.received);
   CHECK(secure.pcap_bytes > plain.pcap_bytes / 2);  // traffic was captured ...
   CHECK(secure.packets_with_pattern == 0);          // ... but none of it is plaintext
+}
+
+TEST_CASE("security: STORK_SECURE selects the identity and the files, and refuses bad settings",
+          "[system]") {
+  const std::string pki = MakePki("pki_env");
+  struct Restore {
+    ~Restore() {
+      unsetenv("STORK_SECURE");
+      unsetenv("STORK_SECURITY_DIR");
+      unsetenv("STORK_SECURITY_IDENTITY");
+      unsetenv("STORK_DDS_TRANSPORT");
+    }
+  } restore;
+  unsetenv("STORK_SECURITY_IDENTITY");
+  unsetenv("STORK_SECURE");
+  CHECK_FALSE(stork::dds::ResolveSecurity("stork-sim").enabled);
+  setenv("STORK_SECURE", "yes please", 1);
+  CHECK_THROWS_AS(stork::dds::ResolveSecurity(), std::invalid_argument);
+
+  setenv("STORK_SECURE", "1", 1);
+  setenv("STORK_SECURITY_DIR", pki.c_str(), 1);
+  // Default identity: the executable's name; then the process name; the environment wins.
+  CHECK(stork::dds::ResolveSecurity().identity == "test_security");
+  CHECK(stork::dds::ResolveSecurity("stork-planner").identity == "stork-planner");
+  setenv("STORK_SECURITY_IDENTITY", "stork-wbc", 1);
+  const stork::dds::SecurityConfig c = stork::dds::ResolveSecurity("stork-planner");
+  CHECK(c.enabled);
+  CHECK(c.identity == "stork-wbc");
+  CHECK(c.dir == pki);
+
+  eprosima::fastdds::dds::DomainParticipantQos qos;
+  stork::dds::AddSecurityProperties(c, qos);
+  std::map<std::string, std::string> props;
+  auto count_sec = [](const eprosima::fastdds::dds::DomainParticipantQos& q) {
+    int n = 0;
+    for (const auto& p : q.properties().properties()) n += p.name().rfind("dds.sec.", 0) == 0;
+    return n;
+  };
+  for (const auto& p : qos.properties().properties()) props[p.name()] = p.value();
+  CHECK(count_sec(qos) == 9);
+  CHECK(props["dds.sec.auth.plugin"] == "builtin.PKI-DH");
+  CHECK(props["dds.sec.access.plugin"] == "builtin.Access-Permissions");
+  CHECK(props["dds.sec.crypto.plugin"] == "builtin.AES-GCM-GMAC");
+  CHECK(props["dds.sec.auth.builtin.PKI-DH.identity_certificate"] ==
+        "file://" + pki + "/identities/stork-wbc/cert.pem");
+  CHECK(props["dds.sec.access.builtin.Access-Permissions.permissions"] ==
+        "file://" + pki + "/permissions.p7s");
+  // Adding twice replaces, never duplicates.
+  stork::dds::AddSecurityProperties(c, qos);
+  CHECK(count_sec(qos) == 9);
+
+  // An identity without files, or a path-like one, never yields an insecure participant.
+  setenv("STORK_SECURITY_IDENTITY", "stork-nobody", 1);
+  eprosima::fastdds::dds::DomainParticipantQos other;
+  CHECK_THROWS_WITH(stork::dds::AddSecurityProperties(stork::dds::ResolveSecurity(), other),
+                    Catch::Contains("identities/stork-nobody/cert.pem"));
+  setenv("STORK_SECURITY_IDENTITY", "../ca", 1);
+  CHECK_THROWS_AS(stork::dds::ResolveSecurity(), std::invalid_argument);
+
+  setenv("STORK_DDS_TRANSPORT", "carrier-pigeon", 1);
+  CHECK_THROWS_AS(stork::dds::ApplyTransportOverride(other), std::invalid_argument);
+  setenv("STORK_DDS_TRANSPORT", "udp", 1);
+  CHECK(stork::dds::ApplyTransportOverride(other));
+  CHECK_FALSE(other.transport().use_builtin_transports);
+  CHECK(other.transport().user_transports.size() == 1);
+}
+
+TEST_CASE("security: security init is idempotent and refuses to overwrite a partial PKI",
+          "[system]") {
+  const std::string pki = MakePki("pki_idem");
+  const std::string stork = std::string("'") + STORK_SOURCE_DIR + "/deploy/stork' security init --dir '" + pki + "'";
+  const auto cert = fs::path(pki) / "identities/stork-sim/cert.pem";
+  const auto before = fs::last_write_time(cert);
+  CHECK(std::system((stork + " >/dev/null 2>&1").c_str()) == 0);  // complete: nothing done
+  CHECK(fs::last_write_time(cert) == before);
+  fs::remove(fs::path(pki) / "governance.p7s");
+  CHECK(std::system((stork + " >/dev/null 2>&1").c_str()) != 0);  // partial: refused
+  CHECK_FALSE(fs::exists(fs::path(pki) / "governance.p7s"));
+  CHECK(std::system((stork + " --force >/dev/null 2>&1").c_str()) == 0);
+  CHECK(fs::exists(fs::path(pki) / "governance.p7s"));
+  // Private keys are readable by their owner only.
+  const auto perms = fs::status(fs::path(pki) / "identities/stork-sim/key.pem").permissions();
+  CHECK((perms & (fs::perms::group_all | fs::perms::others_all)) == fs::perms::none);
 }
