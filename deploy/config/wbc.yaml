@@ -10,8 +10,8 @@ damping_compensation: true     # add the URDF joint damping times qd to the torq
 qp_regularisation: 1.0e-8       # Tikhonov weight per level, relative; keeps each level PD (see wbc_config.h) [-]
 
 gains:                         # task PD gains, per W axis x, y, z
-  com_kp: [60.0, 60.0, 100.0]        # (66) K_p,0 [1/s^2]
-  com_kd: [16.0, 16.0, 20.0]         # (66) K_d,0 [1/s]
+  com_kp: [30.0, 30.0, 100.0]        # tuned (default [60, 60, 100]): (66) K_p,0 [1/s^2]
+  com_kd: [10.0, 10.0, 20.0]         # tuned (default [16, 16, 20]): (66) K_d,0 [1/s]
   torso_kp: [150.0, 150.0, 100.0]    # (69) K_p,1 [1/s^2]
   torso_kd: [25.0, 25.0, 20.0]       # (69) K_d,1 [1/s]
   swing_kp: [150.0, 150.0, 150.0]    # (72) K_p,2 position [1/s^2]
