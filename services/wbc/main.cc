@@ -225,7 +225,7 @@ class WbcProcess {
     counters_.last_tick = k;
     state_watch_.OnSample(k, state_msg_.header().sent_ns(), now, k);
     bool stale = false;
-    if (stork::dds::FromMsg(state_msg_, scratch_, state_rejections_)) {
+    if (wbc::FromMsg(state_msg_, scratch_, state_rejections_)) {
       state_ = scratch_;
       have_state_ = true;
     } else {

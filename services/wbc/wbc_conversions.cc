@@ -10,6 +10,13 @@ bool IsZero(const stork::msg::Vector3& v) { return v.x() == 0.0 && v.y() == 0.0 
 
 }  // namespace
 
+bool FromMsg(const stork::msg::RobotState& in, FloatingBaseState& out, dds::RejectionCounter& counter) {
+  if (!dds::FromMsg(in, out, counter)) return false;
+  const auto& q = in.base_orientation();
+  out.base_orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+  return true;
+}
+
 bool FromMsg(const stork::msg::SwingPlan& in, planner::SwingPlanResult& out,
              dds::RejectionCounter& counter) {
   out.valid = false;

@@ -14,6 +14,13 @@
 
 namespace stork::wbc {
 
+/// RobotState -> FloatingBaseState: dds::FromMsg's checks (finite; base quaternion unit within
+/// dds::kUnitQuaternionTolerance), but the quaternion is passed on bit for bit, not renormalised:
+/// the WBC core normalises it itself, as it does for the in-process loop's state, so the DDS
+/// pipeline computes the same torques (renormalising an already normalised quaternion changes its
+/// last bits in about a third of cases). False (counted) on a rejected message.
+bool FromMsg(const stork::msg::RobotState& in, FloatingBaseState& out, dds::RejectionCounter& counter);
+
 /// SwingPlan -> SwingPlanResult (horizon, dt, swing position/velocity/acceleration, CoM, status,
 /// shifted, iterations, solve time; torso_position is not on the wire and is left zero). The
 /// message has no `valid` flag: a plan is valid unless it is the planner's "never had a plan and

@@ -26,7 +26,10 @@
 #include "dds/participant.h"
 #include "dds/reader.h"
 #include "dds/writer.h"
+#include "dds/conversions.h"
 #include "in_process_loop.h"
+#include "planner_conversions.h"
+#include "wbc_conversions.h"
 #include "process.h"
 #include "wbc_config.h"
 
@@ -123,18 +126,109 @@ std::optional<double> SummaryNumber(const std::string& text, const std::string& 
   return std::nullopt;
 }
 
+/// What a DDS lockstep run of the ball scenario recorded (every sample, in arrival order).
+struct LockstepRecord {
+  int sim_exit = -1;
+  std::string logs;
+  std::vector<stork::msg::JointCommand> commands;
+  std::vector<stork::msg::RobotState> states;
+  std::vector<stork::msg::SwingPlan> plans;
+};
+
+constexpr double kDuration = 5.0;
+constexpr double kBallAt = 0.9998;  // lands on tick 1000 in both (loop: t >= 0.9998; sim: t + dt/2)
+constexpr double kBallMass = 9.0;
+
+/// The four processes in lockstep, ball at kBallAt; this process records the JointCommand stream
+/// (and, with `all`, RobotState and SwingPlan too).
+LockstepRecord LockstepRun(int domain, const std::string& name, bool all) {
+  setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  const std::string logs = stork::test::TestLogDir() + "/" + name;
+  const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
+  LockstepRecord rec;
+  stork::dds::ParticipantOptions po;
+  po.mode = stork::dds::Mode::kLockstep;
+  stork::dds::Participant participant(po);
+  stork::dds::Reader<stork::msg::JointCommand> commands(participant);
+  std::unique_ptr<stork::dds::Reader<stork::msg::RobotState>> states;
+  std::unique_ptr<stork::dds::Reader<stork::msg::SwingPlan>> plans;
+  if (all) {
+    states = std::make_unique<stork::dds::Reader<stork::msg::RobotState>>(participant);
+    plans = std::make_unique<stork::dds::Reader<stork::msg::SwingPlan>>(participant);
+  }
+  stork::dds::Writer<stork::msg::Disturbance> disturb(participant);
+  Services services(domain, "lockstep", logs, planner_cfg);
+  // stork-wbc creates its JointCommand writer once its inputs matched: wait for it before the
+  // simulator, so this recorder hears tick 0 too.
+  REQUIRE(commands.WaitMatched(1, 60000ms));
+  if (all) {
+    REQUIRE(states->WaitMatched(1, 10000ms));
+    REQUIRE(plans->WaitMatched(1, 10000ms));
+  }
+  std::this_thread::sleep_for(300ms);
+  ChildProcess sim(STORK_SIM_EXE,
+                   {"--mode", "lockstep", "--duration", Fmt(kDuration), "--config",
+                    kConfigDir + "/sim.yaml", "--strict", "--command-timeout", "10",
+                    "--startup-timeout", "30", "--log-level", "warn"},
+                   Env(domain), logs + "_sim");
+  REQUIRE(disturb.WaitMatched(1, 30000ms));
+  stork::msg::Disturbance ball;
+  ball.id(7);
+  ball.kind(stork::msg::DISTURBANCE_BALL);
+  ball.start_time(kBallAt);
+  ball.ball_mass(kBallMass);
+  ball.ball_from(stork::msg::BALL_FROM_FRONT);
+  REQUIRE(disturb.Write(ball));
+
+  rec.commands.reserve(5100);
+  const auto until = std::chrono::steady_clock::now() + 120s;
+  stork::msg::JointCommand c;
+  stork::msg::RobotState st;
+  stork::msg::SwingPlan pl;
+  const auto drain = [&] {
+    if (!all) return;
+    while (states->Take(st)) rec.states.push_back(st);
+    while (plans->Take(pl)) rec.plans.push_back(pl);
+  };
+  while (std::chrono::steady_clock::now() < until) {
+    drain();
+    if (commands.WaitTake(c, 100ms)) {
+      rec.commands.push_back(c);
+      continue;
+    }
+    if (!sim.running()) break;
+  }
+  while (commands.WaitTake(c, 300ms)) rec.commands.push_back(c);
+  drain();
+  std::optional<int> sim_rc = sim.WaitExit(2000ms);
+  if (!sim_rc) sim_rc = sim.Stop();
+  services.Stop();
+  rec.sim_exit = *sim_rc;
+  rec.logs = "sim:\n" + sim.Stdout() + sim.Stderr().substr(0, 3000) + "\n" + services.Logs();
+  return rec;
+}
+
+/// Index of the first tick whose torques differ bitwise, or expected.size().
+std::size_t FirstDifference(const std::vector<stork::JointVector>& expected,
+                            const std::vector<stork::msg::JointCommand>& got) {
+  for (std::size_t k = 0; k < expected.size() && k < got.size(); ++k) {
+    for (int j = 0; j < stork::kNumJoints; ++j) {
+      const double a = expected[k][j];
+      const double b = got[k].torque()[static_cast<std::size_t>(j)];
+      if (std::memcmp(&a, &b, sizeof a) != 0) {
+        UNSCOPED_INFO("first difference at tick " << k << " joint " << j << ": loop " << Fmt(a)
+                                                  << ", DDS " << Fmt(b));
+        return k;
+      }
+    }
+  }
+  return expected.size();
+}
+
 }  // namespace
 
 TEST_CASE("four processes in lockstep give the in-process loop's JointCommand stream, bit for bit",
           "[system]") {
-  constexpr double kDuration = 5.0;
-  constexpr double kBallAt = 0.9998;  // lands on tick 1000 in both (loop: t >= 0.9998; sim: t + dt/2)
-  constexpr double kBallMass = 9.0;
-  const int domain = stork::test::TestDomainId(0);
-  setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-  const std::string logs = stork::test::TestLogDir() + "/stack_lockstep";
-  const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
-
   // The in-process loop in this process (no DDS).
   stork::loop::LoopOptions o;
   o.config_dir = kConfigDir;
@@ -153,71 +247,104 @@ TEST_CASE("four processes in lockstep give the in-process loop's JointCommand st
   REQUIRE(expected.size() == 5000);
   INFO("loop: " << summary.ToJson());
 
-  // The same over DDS.
-  stork::dds::ParticipantOptions po;
-  po.mode = stork::dds::Mode::kLockstep;
-  stork::dds::Participant participant(po);
-  stork::dds::Reader<stork::msg::JointCommand> commands(participant);
-  stork::dds::Writer<stork::msg::Disturbance> disturb(participant);
-  Services services(domain, "lockstep", logs, planner_cfg);
-  // stork-wbc creates its JointCommand writer once its inputs matched: wait for it before the
-  // simulator, so this recorder hears tick 0 too.
-  REQUIRE(commands.WaitMatched(1, 60000ms));
-  std::this_thread::sleep_for(300ms);
-  ChildProcess sim(STORK_SIM_EXE,
-                   {"--mode", "lockstep", "--duration", Fmt(kDuration), "--config",
-                    kConfigDir + "/sim.yaml", "--strict", "--command-timeout", "10",
-                    "--startup-timeout", "30", "--log-level", "warn"},
-                   Env(domain), logs + "_sim");
-  REQUIRE(disturb.WaitMatched(1, 30000ms));
-  stork::msg::Disturbance ball;
-  ball.id(7);
-  ball.kind(stork::msg::DISTURBANCE_BALL);
-  ball.start_time(kBallAt);
-  ball.ball_mass(kBallMass);
-  ball.ball_from(stork::msg::BALL_FROM_FRONT);
-  REQUIRE(disturb.Write(ball));
-
-  std::vector<stork::msg::JointCommand> got;
-  got.reserve(5100);
-  const auto until = std::chrono::steady_clock::now() + 120s;
-  stork::msg::JointCommand c;
-  while (std::chrono::steady_clock::now() < until) {
-    if (commands.WaitTake(c, 100ms)) {
-      got.push_back(c);
-      continue;
-    }
-    if (!sim.running()) break;
-  }
-  while (commands.WaitTake(c, 300ms)) got.push_back(c);
-  std::optional<int> sim_rc = sim.WaitExit(2000ms);
-  if (!sim_rc) sim_rc = sim.Stop();
-  services.Stop();
-  INFO("sim:\n" << sim.Stdout() << sim.Stderr().substr(0, 3000));
-  INFO(services.Logs());
-  REQUIRE(*sim_rc == 0);
-  CHECK(sim.Stdout().find("disturbance") != std::string::npos);
-
+  const LockstepRecord rec = LockstepRun(stork::test::TestDomainId(0), "stack_lockstep", false);
+  INFO(rec.logs);
+  REQUIRE(rec.sim_exit == 0);
+  CHECK(rec.logs.find("disturbance") != std::string::npos);
   // Ticks 0..4999 exactly once, in order (the simulator's final tick 5000 may be answered too).
-  REQUIRE(got.size() >= expected.size());
+  REQUIRE(rec.commands.size() >= expected.size());
   for (std::size_t k = 0; k < expected.size(); ++k) {
     INFO("command " << k);
-    REQUIRE(got[k].header().tick() == k);
+    REQUIRE(rec.commands[k].header().tick() == k);
   }
-  std::size_t first_diff = expected.size();
-  for (std::size_t k = 0; k < expected.size() && first_diff == expected.size(); ++k) {
-    for (int j = 0; j < stork::kNumJoints; ++j) {
-      const double a = expected[k][j];
-      const double b = got[k].torque()[static_cast<std::size_t>(j)];
-      if (std::memcmp(&a, &b, sizeof a) != 0) {
-        first_diff = k;
-        UNSCOPED_INFO("first difference at tick " << k << " joint " << j << ": loop "
-                                                  << Fmt(a) << ", DDS " << Fmt(b));
-        break;
-      }
+  CHECK(FirstDifference(expected, rec.commands) == expected.size());
+}
+
+// Diagnostic (hidden): where a lockstep run departs from the loop. Replays the recorded
+// RobotStates through fresh planner and WBC cores in this process and compares with the processes'
+// SwingPlans and JointCommands, and with a planner configured the loop's way.
+TEST_CASE("diagnostic: replay the DDS lockstep run's inputs through the cores", "[.][diagnostic]") {
+  const LockstepRecord rec = LockstepRun(stork::test::TestDomainId(0), "stack_diag", true);
+  INFO(rec.logs.substr(0, 6000));
+  REQUIRE(rec.sim_exit == 0);
+  REQUIRE(rec.states.size() >= 5000);
+  REQUIRE(rec.plans.size() >= 5000);
+  const std::string dir = stork::test::TestLogDir();
+  stork::planner::SwingPlanner replay(stork::planner::LoadPlannerConfig(DerivedPlannerConfig(dir)));
+  // The loop's way: planner.yaml, then the WBC's stance and CoM reference written over it.
+  const stork::wbc::WbcConfig w = stork::wbc::LoadWbcConfig(kConfigDir + "/wbc.yaml");
+  stork::planner::PlannerConfig pcfg = stork::planner::LoadPlannerConfig(kConfigDir + "/planner.yaml");
+  const double side = w.stand.stance == stork::Foot::kLeft ? 1.0 : -1.0;
+  pcfg.tpmpc.stance = w.stand.stance;
+  pcfg.reference.sole_centre_in_foot =
+      Eigen::Vector3d(w.contact.sole_centre_x + w.stand.com_offset.x(), -side * w.stand.com_offset.y(),
+                      -w.contact.sole_depth);
+  pcfg.reference.com_height = w.stand.com_offset.z();
+  stork::planner::SwingPlanner loop_way(pcfg);
+  // Fed the received quaternion bit for bit (as the loop's planner gets the estimator's).
+  stork::planner::SwingPlanner unrenormalised(pcfg);
+  long first_raw_plan_diff = -1;
+  stork::wbc::WbcConfig wcfg = w;
+  wcfg.scheme = stork::wbc::Scheme::kTpmpc;
+  stork::wbc::WholeBodyController wbc(wcfg);
+  stork::dds::RejectionCounter rc;
+  long first_plan_diff = -1, first_config_diff = -1, first_wbc_diff = -1, first_mpc = -1;
+  long first_renormalised = -1, renormalised = 0;
+  stork::planner::SwingPlanResult plan;
+  for (std::size_t k = 0; k < 5000; ++k) {
+    REQUIRE(rec.states[k].header().tick() == k);
+    REQUIRE(rec.plans[k].header().tick() == k);
+    stork::planner::PlannerInput in;
+    REQUIRE(stork::planner::FromMsg(rec.states[k], in, rc));
+    const stork::planner::SwingPlanResult& a = replay.Step(in);
+    const stork::planner::SwingPlanResult& b = loop_way.Step(in);
+    stork::planner::PlannerInput in_raw = in;
+    const auto& qm = rec.states[k].base_orientation();
+    in_raw.state.base_orientation = Eigen::Quaterniond(qm.w(), qm.x(), qm.y(), qm.z());
+    stork::msg::SwingPlan mr;
+    stork::planner::ToMsg(unrenormalised.Step(in_raw), in.state.stamp, mr);
+    mr.solve_time_us(0);
+    if (first_mpc < 0 && replay.phase() == stork::planner::StancePhase::kHold) first_mpc = static_cast<long>(k);
+    stork::msg::SwingPlan ma, mb;
+    stork::planner::ToMsg(a, in.state.stamp, ma);
+    stork::planner::ToMsg(b, in.state.stamp, mb);
+    ma.solve_time_us(0);
+    mb.solve_time_us(0);
+    stork::msg::SwingPlan dds_plan = rec.plans[k];
+    dds_plan.solve_time_us(0);
+    dds_plan.header().sent_ns(0);
+    if (first_plan_diff < 0 && !(ma == dds_plan)) first_plan_diff = static_cast<long>(k);
+    if (first_config_diff < 0 && !(ma == mb)) first_config_diff = static_cast<long>(k);
+    if (first_raw_plan_diff < 0 && !(mr == ma)) first_raw_plan_diff = static_cast<long>(k);
+    stork::FloatingBaseState s, raw;
+    REQUIRE(stork::dds::FromMsg(rec.states[k], s, rc));
+    REQUIRE(stork::wbc::FromMsg(rec.states[k], raw, rc));
+    const auto& q = rec.states[k].base_orientation();
+    if (s.base_orientation.w() != q.w() || s.base_orientation.x() != q.x() ||
+        s.base_orientation.y() != q.y() || s.base_orientation.z() != q.z()) {
+      ++renormalised;
+      if (first_renormalised < 0) first_renormalised = static_cast<long>(k);
+    }
+    REQUIRE(stork::wbc::FromMsg(rec.plans[k], plan, rc));
+    const stork::wbc::SwingReference ref = stork::loop::SampleSwingPlan(plan, wcfg.plan_lookahead);
+    const stork::wbc::WbcOutput& out = wbc.Step(raw, plan.valid ? &ref : nullptr, false);
+    for (int j = 0; j < stork::kNumJoints && first_wbc_diff < 0; ++j) {
+      const double x = out.command.torque[j];
+      const double y = rec.commands[k].torque()[static_cast<std::size_t>(j)];
+      if (std::memcmp(&x, &y, sizeof x) != 0) first_wbc_diff = static_cast<long>(k);
     }
   }
-  CHECK(first_diff == expected.size());
+  std::printf("diagnostic: TP-MPC hold from tick %ld; first tick where\n"
+              "  a planner core here differs from stork-planner's SwingPlan: %ld\n"
+              "  the loop-way planner config differs from the derived planner.yaml: %ld\n"
+              "  a WBC core here (fed the recorded state and plan) differs from stork-wbc: %ld\n"
+              "  dds::FromMsg(RobotState) changed the received base quaternion's bits: %ld "
+              "(%ld ticks)\n"
+              "  a planner fed the received quaternion unrenormalised differs from stork-planner: %ld\n"
+              "(-1: never)\n",
+              first_mpc, first_plan_diff, first_config_diff, first_wbc_diff, first_renormalised,
+              renormalised, first_raw_plan_diff);
+  std::fflush(stdout);
 }
 
 TEST_CASE("four processes in realtime: applied commands at most 2 ticks old, latency reported",
