@@ -60,3 +60,25 @@ TEST_CASE("one-foot stance with the KF on noisy sensors: reached within 5 s, CoM
           "[integration][loop]") {
   CheckStance(true);
 }
+
+// The paper's finding (sec. 4.2.1, 4.3) for the front ball, perfect state: a 4.5 kg ball that the
+// TP-MPC scheme survives and the WBC-only scheme does not (bisections in docs/wbc.md: wbc-only
+// survives 4.31 kg, fails 4.4 and 4.5 kg by swing touchdown; tpmpc survives 4.4-4.56 kg, fails
+// 4.69 kg). 8 s simulated per scheme, about 5 s wall each.
+TEST_CASE("tpmpc survives a front ball that wbc-only does not", "[integration][loop]") {
+  auto run = [](stork::wbc::Scheme scheme) {
+    stork::loop::LoopOptions o = Options(scheme, 8.0);
+    o.ball = true;
+    o.ball_mass = 4.5;
+    o.ball_from = stork::sim::BallFrom::kFront;
+    o.hit_time = 4.0;
+    stork::loop::InProcessLoop loop(o);
+    return loop.Run();
+  };
+  const stork::loop::LoopSummary tp = run(stork::wbc::Scheme::kTpmpc);
+  const stork::loop::LoopSummary wo = run(stork::wbc::Scheme::kWbcOnly);
+  INFO("tpmpc: " << tp.ToJson() << "wbc-only: " << wo.ToJson());
+  CHECK(tp.impulse > 14.0);
+  CHECK(tp.survived);
+  CHECK(!wo.survived);
+}
