@@ -227,7 +227,7 @@ std::size_t FirstDifference(const std::vector<stork::JointVector>& expected,
 
 }  // namespace
 
-TEST_CASE("four processes in lockstep give the in-process loop's JointCommand stream, bit for bit",
+TEST_CASE("four processes in lockstep give the in-process loop's JointCommand stream bit for bit",
           "[system]") {
   // The in-process loop in this process (no DDS).
   stork::loop::LoopOptions o;
@@ -347,7 +347,7 @@ TEST_CASE("diagnostic: replay the DDS lockstep run's inputs through the cores", 
   std::fflush(stdout);
 }
 
-TEST_CASE("four processes in realtime: applied commands at most 2 ticks old, latency reported",
+TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old and report latency",
           "[system]") {
   constexpr double kDuration = 12.0;
   const int domain = stork::test::TestDomainId(1);
