@@ -42,7 +42,10 @@ bool CheckQuaternion(const stork::msg::Quaternion& q, const char* field, Eigen::
     counter.last_field = field;
     return false;
   }
-  out = e.normalized();
+  // Within tolerance the quaternion is passed on bit for bit: renormalising an already-unit
+  // quaternion changes its last bits, and a DDS hop must not change what the cores compute
+  // (the lockstep stack is tested to reproduce the in-process loop exactly).
+  out = e;
   return true;
 }
 
