@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The Stork demo (called by `deploy/stork demo` after setup and build): starts every process in
-# lockstep, lets the robot go from double support to its one-foot stance, hits it with the paper's
-# frontal balls (9 kg and 11 kg) under both schemes, records everything with stork-bag, and writes
-# a report with a results table and plots. Prints where the report is.
+# lockstep, lets the robot go from double support to its one-foot stance, hits it with a frontal
+# ball under both schemes, records everything with stork-bag, and writes a report with a results
+# table and plots. Prints where the report is. Masses: 4.5 kg, where this robot shows the paper's
+# finding (TP-MPC survives, WBC-only does not; docs/wbc.md), and the paper's 9 kg.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -10,10 +11,10 @@ BUILD_DIR="${STORK_BUILD_DIR:-$ROOT/build}"
 BIN="$BUILD_DIR/bin"
 STORK="$ROOT/deploy/stork"
 OUT="${STORK_DEMO_DIR:-$ROOT/results/demo}"
-MASSES=(${STORK_DEMO_MASSES:-9 11})        # the paper's frontal masses [kg]
+MASSES=(${STORK_DEMO_MASSES:-4.5 9})        # frontal ball masses [kg]
 SCHEMES=(tpmpc wbc-only)
-HIT_AT="${STORK_DEMO_HIT_AT:-6.0}"          # simulation time of the ball's release [s]
-DURATION="${STORK_DEMO_DURATION:-11.0}"     # simulated seconds per run
+HIT_AT="${STORK_DEMO_HIT_AT:-4.0}"          # simulation time of the ball's release [s]
+DURATION="${STORK_DEMO_DURATION:-8.5}"      # simulated seconds per run
 
 say() { printf '\033[1mdemo:\033[0m %s\n' "$*"; }
 
@@ -30,7 +31,7 @@ mkdir -p "$OUT"
 export STORK_DOMAIN_ID="${STORK_DOMAIN_ID:-$((100 + RANDOM % 100))}"
 say "DDS domain $STORK_DOMAIN_ID; results in $OUT"
 
-cleanup() { "$STORK" down >/dev/null 2>&1 || true; [[ -n "${BAG_PID:-}" ]] && kill -INT "$BAG_PID" 2>/dev/null || true; }
+cleanup() { "$STORK" down >/dev/null 2>&1 || true; }
 trap cleanup EXIT
 
 start=$(date +%s)
@@ -38,12 +39,7 @@ for scheme in "${SCHEMES[@]}"; do
   for mass in "${MASSES[@]}"; do
     run="$scheme-${mass}kg"
     say "run $run: stand on one foot, ball $mass kg from the front released at t=$HIT_AT s"
-    "$BIN/stork-bag" record -o "$OUT/$run.mcap" \
-      --topics stork/ground_truth,stork/swing_plan,stork/wbc_diagnostics,stork/disturbance_report,stork/joint_command \
-      >"$OUT/$run.bag.log" 2>&1 &
-    BAG_PID=$!
-    sleep 1  # let the recorder join before tick 0
-    "$STORK" up --mode lockstep --scheme "$scheme" --duration "$DURATION" >"$OUT/$run.up.log"
+    "$STORK" up --mode lockstep --scheme "$scheme" --duration "$DURATION" --record >"$OUT/$run.up.log"
     sim_pid="$(cat "$(readlink -f "$ROOT/runs/current")/stork-sim.pid")"
     if "$BIN/stork-disturb" ball --mass "$mass" --from front --at "$HIT_AT" --wait --timeout 300 \
         >"$OUT/$run.disturb.txt" 2>&1; then
@@ -53,12 +49,12 @@ for scheme in "${SCHEMES[@]}"; do
     fi
     # The simulator ends by itself after DURATION simulated seconds.
     for _ in $(seq 600); do kill -0 "$sim_pid" 2>/dev/null || break; sleep 0.2; done
-    cp "$(readlink -f "$ROOT/runs/current")/stork-sim.log" "$OUT/$run.sim.log"
+    rundir="$(readlink -f "$ROOT/runs/current")"
     "$STORK" down >/dev/null
-    kill -INT "$BAG_PID" 2>/dev/null || true
-    wait "$BAG_PID" 2>/dev/null || true
-    BAG_PID=""
-    "$BIN/stork-bag" export "$OUT/$run.mcap" -o "$OUT/$run.csv" >/dev/null
+    cp "$rundir/stork-sim.log" "$OUT/$run.sim.log"
+    cp "$rundir/run.mcap" "$OUT/$run.mcap"
+    "$BIN/stork-bag" export "$OUT/$run.mcap" -o "$OUT/$run.csv" \
+      --topics stork/ground_truth,stork/swing_plan,stork/disturbance_report >/dev/null
   done
 done
 say "runs took $(( $(date +%s) - start )) s"
