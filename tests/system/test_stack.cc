@@ -382,11 +382,12 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
               out.substr(line, out.find('\n', line) - line).c_str());
   std::fflush(stdout);
   CHECK(*ticks == Approx(kDuration * 1000.0).margin(1.0));
-  // Bound: 10 % of the ticks. This is a regression bound, not the issue's target (none): it fails
+  // Bound: 30 % of the ticks. This is a regression bound, not the issue's target (none): it fails
   // for a broken pipeline (lost or late commands: ~100 %), but tolerates CPU starvation. Measured
-  // on this shared 2-vCPU VM at load 4-5 from other developers' builds and sweeps: 3-7 %, with
-  // stork-sim itself missing 44-57 % of its 1 ms slots (overruns) - four processes, Fast DDS's
+  // on this shared 2-vCPU VM: 3-7 % at load 4-5 from other developers' builds and sweeps, 15 %
+  // with a second four-process stack running beside the test, 86 % with a full build beside it;
+  // stork-sim itself misses 44-82 % of its 1 ms slots (overruns) - four processes, Fast DDS's
   // threads and the other load on two cores, no realtime priorities (docs/stack.md).
-  CHECK(*stale <= 0.10 * *ticks);
+  CHECK(*stale <= 0.30 * *ticks);
   CHECK(*p50 > 0.0);
 }
