@@ -8,3 +8,5 @@ target_link_libraries(stork_loop
 
 add_executable(stork-loop main.cc)
 target_link_libraries(stork-loop PRIVATE stork_loop CLI11::CLI11 stork_warnings)
+target_compile_definitions(stork-loop PRIVATE
+  STORK_DEFAULT_CONFIG_DIR="${STORK_SOURCE_DIR}/deploy/config")

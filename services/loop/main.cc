@@ -31,6 +31,7 @@ int DoMain(int argc, char** argv) {
       ->check(stork::cli::NonNegative())->capture_default_str();
   app.add_option("--duration", opt.duration, "simulated time [s]")
       ->check(stork::cli::Positive())->capture_default_str();
+  opt.config_dir = STORK_DEFAULT_CONFIG_DIR;  // the source tree's deploy/config, wherever we run
   app.add_option("--config-dir", opt.config_dir, "folder of sim/estimator/planner/wbc.yaml")
       ->capture_default_str();
   app.add_option("--json", json, "write the summary (JSON) here");
