@@ -35,6 +35,7 @@
 #include "dds/watchdog.h"
 #include "dds/writer.h"
 #include "in_process_loop.h"
+#include "log/cli.h"
 #include "log/log.h"
 #include "wbc_config.h"
 #include "wbc_conversions.h"
@@ -310,21 +311,17 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::IsMember({"tpmpc", "wbc-only"}));
   app.add_option("--plan-timeout", shell.plan_timeout,
                  "lockstep, tpmpc: seconds to wait for the tick's SwingPlan")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(stork::cli::Positive())->capture_default_str();
   app.add_option("--stale-ms", shell.stale_ms,
                  "realtime: a RobotState older than this on receipt gives the safe torque [ms]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(stork::cli::Positive())->capture_default_str();
   app.add_option("--startup-timeout", shell.startup_timeout,
                  "seconds to wait for the RobotState/SwingPlan writers")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(stork::cli::Positive())->capture_default_str();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? kExitOk : kExitUsage;
-  }
+  if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
 
   stork::log::Init("stork-wbc", log_level, log_file);
   wbc::WbcConfig config;
@@ -333,6 +330,9 @@ int DoMain(int argc, char** argv) {
     config = wbc::LoadWbcConfig(config_path);
     if (scheme) config.scheme = wbc::ParseScheme(*scheme);
     shell.mode = stork::dds::ParseMode(mode);
+    // Loads the URDF named by the config: a bad robot model is bad input (exit 2), found before
+    // any DDS entity exists. Start-up only; the process builds its own controller below.
+    const wbc::WholeBodyController model_check(config);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitUsage;

@@ -291,6 +291,18 @@ TEST_CASE("stork-loop: bad flags and configs exit 2 with a message naming them",
 }
 #endif
 
+#ifdef STORK_WBC_EXE
+// stork-wbc: nan for its timeouts, and a config naming a bad URDF (checked before DDS starts).
+TEST_CASE("stork-wbc: nan timeouts and bad URDFs exit 2 with a message", "[system][bad_input]") {
+  std::vector<Case> wbc = {{{"--plan-timeout", "nan"}, {"--plan-timeout", "nan"}},
+                           {{"--startup-timeout", "nan"}, {"--startup-timeout", "nan"}}};
+  for (const Case& c : ConfigCases("wbc", "--config", "safe", "damping", "-1")) {
+    if (Join(c.args).find("urdf.yaml") != std::string::npos) wbc.push_back(c);
+  }
+  CheckCases(STORK_WBC_EXE, wbc);
+}
+#endif
+
 // Known issues in code other developers are changing right now (docs/robustness.md, "Open"):
 // reported on every run, not failing it.
 TEST_CASE("known issues: bad input that is not yet refused with exit 2", "[system][bad_input][!mayfail]") {
@@ -303,16 +315,6 @@ TEST_CASE("known issues: bad input that is not yet refused with exit 2", "[syste
     if (Join(c.args).find("loop_urdf") != std::string::npos) sim.push_back(c);
   }
   CheckCases(STORK_SIM_EXE, sim);
-#endif
-#ifdef STORK_WBC_EXE
-  // CLI::PositiveNumber accepts nan; a URDF error surfaces in the controller's construction
-  // (exit 1).
-  std::vector<Case> wbc = {{{"--plan-timeout", "nan"}, {"--plan-timeout", "nan"}},
-                           {{"--startup-timeout", "nan"}, {"--startup-timeout", "nan"}}};
-  for (const Case& c : ConfigCases("wbc", "--config", "safe", "damping", "-1")) {
-    if (Join(c.args).find("urdf.yaml") != std::string::npos) wbc.push_back(c);
-  }
-  CheckCases(STORK_WBC_EXE, wbc);
 #endif
   SUCCEED();
 }
