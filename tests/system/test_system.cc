@@ -170,7 +170,10 @@ TEST_CASE("stork-disturb ball --wait against a lockstep sim + hold commander pri
   INFO(disturb.Stderr());
   REQUIRE(rc.has_value());
   CHECK(*rc == 0);
-  CHECK(out.find("accepted") != std::string::npos);
+  // The ACCEPTED report can be lost: the sim's reliable, volatile report writer may not have
+  // matched stork-disturb's reader yet when it answers at once (seen once in CI). The DONE report
+  // comes seconds later and must arrive.
+  CHECK(out.find("done at") != std::string::npos);
   CHECK(out.find("impulse") != std::string::npos);
   CHECK(out.find("verdict:") != std::string::npos);
   CHECK(sim.Stop() == 0);
