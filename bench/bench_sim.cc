@@ -53,6 +53,7 @@ int DoMain(int argc, char** argv) {
   cpu_us.reserve(static_cast<std::size_t>(ticks));
   const Eigen::Vector3d com0 = sim.Truth().com_position;
   double max_drift = 0.0;
+  const std::uint64_t steps0 = sim.integrator_steps();
   for (int k = 0; k < ticks; ++k) {
     const double c0 = ThreadCpuUs();
     const auto t0 = std::chrono::steady_clock::now();
@@ -66,12 +67,15 @@ int DoMain(int argc, char** argv) {
     cpu_us.push_back(ThreadCpuUs() - c0);
     max_drift = std::max(max_drift, (sim.Truth().com_position - com0).norm());
   }
+  const double steps_per_tick =
+      static_cast<double>(sim.integrator_steps() - steps0) / static_cast<double>(ticks);
   const double p50 = Percentile(us, 0.5), p99 = Percentile(us, 0.99);
   // Thread CPU time per tick: the same cost without the preemption a loaded machine adds.
   const double cpu50 = Percentile(cpu_us, 0.5), cpu99 = Percentile(cpu_us, 0.99);
   const auto& gt = sim.Truth();
   std::printf("sim_step_us_p50 %.1f\nsim_step_us_p99 %.1f\nsim_step_cpu_us_p50 %.1f\n"
               "sim_step_cpu_us_p99 %.1f\n", p50, p99, cpu50, cpu99);
+  std::printf("sim_integrator_steps_per_tick %.2f\n", steps_per_tick);
   std::printf("# %d ticks, integrator %s, %d x %d sole spheres; CoM height %.4f m, max CoM drift "
               "%.2f mm, foot normal forces %.1f / %.1f N, alive %d\n",
               ticks, cfg.integrator.method.c_str(), cfg.ground_contact.points_x,
@@ -80,7 +84,8 @@ int DoMain(int argc, char** argv) {
   if (!json.empty()) {
     std::ofstream out(json);
     out << "{\"sim_step_us_p50\": " << p50 << ", \"sim_step_us_p99\": " << p99
-        << ", \"sim_step_cpu_us_p50\": " << cpu50 << ", \"sim_step_cpu_us_p99\": " << cpu99 << "}\n";
+        << ", \"sim_step_cpu_us_p50\": " << cpu50 << ", \"sim_step_cpu_us_p99\": " << cpu99
+        << ", \"sim_integrator_steps_per_tick\": " << steps_per_tick << "}\n";
     if (!out) {
       std::fprintf(stderr, "bench_sim: cannot write %s\n", json.c_str());
       return 1;

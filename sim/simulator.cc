@@ -697,6 +697,9 @@ void Simulator::Step() {
 
 std::uint64_t Simulator::tick() const { return impl_->tick_; }
 double Simulator::time() const { return impl_->integ_->getTime(); }
+std::uint64_t Simulator::integrator_steps() const {
+  return static_cast<std::uint64_t>(impl_->integ_->getNumStepsTaken());
+}
 const SimConfig& Simulator::config() const { return impl_->config_; }
 const Verdict& Simulator::verdict() const { return impl_->survival_.verdict(); }
 const JointVector& Simulator::effort_limits() const { return impl_->effort_; }

@@ -179,6 +179,8 @@ class Simulator {
 
   std::uint64_t tick() const;
   double time() const;  ///< [s] = tick * control_period
+  /// Internal integrator steps taken since the last Reset() (cost diagnostics).
+  std::uint64_t integrator_steps() const;
   const SimConfig& config() const;
 
   /// Starts a pendulum ball now (released from rest; hits about sqrt(L/g) pi/2 s later).
