@@ -92,6 +92,16 @@ struct SoleSphere {
   SimTK::Vec3 p_BS{0, 0, 0};
 };
 
+/// Friction law of GroundContactForce.
+enum class FrictionModel {
+  /// Elastic stick-slip (default): each touching sphere is tied to a ground anchor by a
+  /// tangential spring-damper (Mindlin's tangential stiffness of the Hertz contact), bounded by
+  /// Coulomb's law; anchors move only when the spring exceeds the friction limit (slip).
+  kBristle,
+  /// Simbody's regularised Stribeck law (a function of the slip velocity only; creeps).
+  kRegularised,
+};
+
 /// Parameters of GroundContactForce (see GroundContactConfig).
 struct GroundContactParams {
   double stiffness = 2e6;
@@ -101,19 +111,45 @@ struct GroundContactParams {
   double viscous_friction = 0.0;
   double transition_velocity = 0.01;
   double radius = 0.01;
+  FrictionModel friction = FrictionModel::kBristle;
+  double tangential_stiffness_ratio = 2.0 / 3.0;  ///< k_t / k_n (Mindlin: 2 (1 - nu) / (2 - nu))
+  double tangential_dissipation = 1.0;            ///< c_t [s/m]: damping = k_t c_t d
 };
 
-/// Sole spheres against the ground half-space z <= 0, with Simbody's regularised friction law
+/// Sole spheres against the ground half-space z <= 0. Normal force: Hunt-Crossley (above).
+///
+/// Bristle friction (FrictionModel::kBristle): a touching sphere i carries an anchor, a material
+/// station s_B of its body and a ground point a, both taken where the sphere touched down. The
+/// tangential force is the spring-damper
+///   f_t = -(k_t delta + b_t v_t),  delta = horizontal part of (X_WB s_B - a),
+///   k_t = rho 1.5 k sqrt(d) (rho times the normal contact stiffness dF_n/dd: Mindlin's
+///   tangential stiffness of a Hertz contact), b_t = k_t c_t d,
+/// v_t the horizontal velocity of the body's material point at the contact, and |f_t| is clipped
+/// to mu_s f_n (stuck) or (mu_d + mu_v |v_t|) f_n (sliding). The anchors are discrete state
+/// variables updated between integrator steps (UpdateAnchors): a sphere whose spring exceeds
+/// mu_s f_n starts sliding; while sliding its anchor is dragged so that the spring stays at the
+/// dynamic limit, and it sticks again when its slip speed falls below transition_velocity;
+/// lift-off forgets the anchor. A stuck sole holds a tangential load below mu_s f_n without
+/// creeping (it deflects k_t^-1 f_t, ~10 um), and the spring is soft enough for a 1 ms explicit
+/// step, unlike the regularised law's slope mu_s f_n / transition_velocity.
+///
+/// Regularised friction (FrictionModel::kRegularised, Simbody's CompliantContactSubsystem law):
 /// f_t = -f_n [min(s, 1) (mu_d + 2 (mu_s - mu_d) / (1 + s^2)) + mu_v |v_t|] v_t / |v_t|,
-/// s = |v_t| / transition_velocity (the law of Simbody's CompliantContactSubsystem).
+/// s = |v_t| / transition_velocity.
 class GroundContactForce : public SimTK::Force::Custom::Implementation {
  public:
-  GroundContactForce(std::vector<SoleSphere> spheres, const GroundContactParams& params);
+  GroundContactForce(const SimTK::GeneralForceSubsystem& forces, std::vector<SoleSphere> spheres,
+                     const GroundContactParams& params);
 
   /// Contact force of one sphere on its body, in W [N], and its point of application in W [m].
   /// `state` realised to Velocity. Returns false when the sphere does not touch.
   bool SphereForce(const SimTK::State& state, std::size_t i, SimTK::Vec3& f_W,
                    SimTK::Vec3& p_W) const;
+  /// Moves the bristle anchors to the state (realised to Velocity): touch-down, slip, lift-off.
+  /// Call between integrator steps (the stepper's post-step hook). No-op for kRegularised.
+  void UpdateAnchors(SimTK::State& state) const;
+  /// Spheres whose anchor is sliding now (diagnostics and tests).
+  int SlidingSpheres(const SimTK::State& state) const;
   const std::vector<SoleSphere>& spheres() const { return spheres_; }
   const GroundContactParams& params() const { return params_; }
 
@@ -121,10 +157,35 @@ class GroundContactForce : public SimTK::Force::Custom::Implementation {
                  SimTK::Vector_<SimTK::Vec3>& particle_forces,
                  SimTK::Vector& mobility_forces) const override;
   SimTK::Real calcPotentialEnergy(const SimTK::State& state) const override;
+  void realizeTopology(SimTK::State& state) const override;
+
+  struct Anchor {
+    bool valid = false;    ///< touching at the last update
+    bool sliding = false;
+    SimTK::Vec3 s_B{0, 0, 0};  ///< anchored material station in the body frame [m]
+    SimTK::Vec2 a_W{0, 0};     ///< its ground anchor (x, y) in W [m]
+  };
 
  private:
+  struct Contact {
+    SimTK::Vec3 p_W;   ///< contact point (middle of the overlap) in W
+    SimTK::Vec3 v_W;   ///< velocity of the body's material point there
+    double depth = 0;
+    double fn = 0;
+  };
+  // Kinematics and normal force of sphere i; false when it does not touch (or f_n = 0).
+  bool Touch(const SimTK::Transform& X_WB, const SimTK::SpatialVec& V_WB, std::size_t i,
+             Contact& c) const;
+  // Tangential force (x, y) for a touching sphere.
+  SimTK::Vec2 Friction(const SimTK::Transform& X_WB, const Contact& c, const Anchor& a) const;
+  bool Evaluate(const SimTK::State& state, const std::vector<Anchor>* anchors, std::size_t i,
+                SimTK::Vec3& f_W, SimTK::Vec3& p_W) const;
+  const std::vector<Anchor>* Anchors(const SimTK::State& state) const;
+
+  const SimTK::GeneralForceSubsystem& forces_;
   std::vector<SoleSphere> spheres_;
   GroundContactParams params_;
+  mutable SimTK::DiscreteVariableIndex anchors_index_;
 };
 
 /// Constant force of magnitude/direction set at run time on a body station (a push).

@@ -1,11 +1,115 @@
 #include "sim/integrator.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace stork::sim {
+namespace {
 
-std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::System& system,
-                                                  const IntegratorConfig& config) {
+using SimTK::Stage;
+using SimTK::State;
+
+// Fixed-step semi-implicit Euler on a Simbody state (see integrator.h).
+class SymplecticEulerStepper final : public TimeStepper {
+ public:
+  SymplecticEulerStepper(const SimTK::MultibodySystem& system, double h)
+      : system_(system), matter_(system.getMatterSubsystem()), h_(h) {}
+
+  void initialize(const State& state) override {
+    state_ = state;
+    system_.realize(state_, Stage::Time);
+    system_.prescribeQ(state_);
+    matter_.normalizeQuaternions(state_);
+    system_.realize(state_, Stage::Position);
+    system_.prescribeU(state_);
+    system_.realize(state_, Stage::Velocity);
+    udot_.resize(state_.getNU());
+    zdot_.resize(state_.getNZ());
+    qdot_.resize(state_.getNQ());
+    steps_ = 0;
+  }
+
+  void stepTo(double t_end) override {
+    State& s = state_;
+    const double t0 = s.getTime();
+    if (!(t_end > t0)) return;
+    // Land exactly on t_end when it is less than a step (plus rounding) away.
+    const double t1 = t_end - t0 <= h_ * (1.0 + 1e-9) ? t_end : t0 + h_;
+    const double h = t1 - t0;
+    system_.realize(s, Stage::Acceleration);  // udot, zdot at (t0, q0, u0)
+    udot_ = s.getUDot();
+    zdot_ = s.getZDot();
+    {
+      SimTK::Vector& u = s.updU();  // invalidates Velocity; Position (N(q0)) stays valid
+      for (int i = 0; i < u.size(); ++i) u[i] += h * udot_[i];
+    }
+    system_.multiplyByN(s, s.getU(), qdot_);
+    {
+      SimTK::Vector& q = s.updQ();
+      for (int i = 0; i < q.size(); ++i) q[i] += h * qdot_[i];
+    }
+    if (zdot_.size() > 0) {
+      SimTK::Vector& z = s.updZ();
+      for (int i = 0; i < z.size(); ++i) z[i] += h * zdot_[i];
+    }
+    s.setTime(t1);
+    system_.realize(s, Stage::Time);
+    system_.prescribeQ(s);
+    matter_.normalizeQuaternions(s);
+    system_.realize(s, Stage::Position);
+    system_.prescribeU(s);
+    system_.realize(s, Stage::Velocity);
+    if (hook_) hook_(s);
+    ++steps_;
+  }
+
+  void reinitialize(Stage stage) override { state_.invalidateAllCacheAtOrAbove(stage); }
+  double getTime() const override { return state_.getTime(); }
+  const State& getState() const override { return state_; }
+  State& updAdvancedState() override { return state_; }
+  long long getNumStepsTaken() const override { return steps_; }
+
+ private:
+  const SimTK::MultibodySystem& system_;
+  const SimTK::SimbodyMatterSubsystem& matter_;
+  double h_;
+  State state_;
+  SimTK::Vector udot_, zdot_, qdot_;
+  long long steps_ = 0;
+};
+
+// Simbody's own integrators behind the same interface.
+class SimbodyStepper final : public TimeStepper {
+ public:
+  explicit SimbodyStepper(std::unique_ptr<SimTK::Integrator> integ) : integ_(std::move(integ)) {}
+  void initialize(const State& state) override { integ_->initialize(state); }
+  void stepTo(double t_end) override {
+    integ_->stepTo(t_end);
+    if (hook_) {
+      hook_(integ_->updAdvancedState());
+      integ_->reinitialize(Stage::Dynamics, false);
+    }
+  }
+  void reinitialize(Stage stage) override {
+    integ_->updAdvancedState().invalidateAllCacheAtOrAbove(stage);
+    integ_->reinitialize(stage, false);
+  }
+  double getTime() const override { return integ_->getTime(); }
+  const State& getState() const override { return integ_->getState(); }
+  State& updAdvancedState() override { return integ_->updAdvancedState(); }
+  long long getNumStepsTaken() const override { return integ_->getNumStepsTaken(); }
+
+ private:
+  std::unique_ptr<SimTK::Integrator> integ_;
+};
+
+}  // namespace
+
+std::unique_ptr<TimeStepper> MakeIntegrator(const SimTK::MultibodySystem& system,
+                                            const IntegratorConfig& config) {
+  if (config.method == "symplectic_euler") {
+    return std::make_unique<SymplecticEulerStepper>(system, config.max_step);
+  }
   std::unique_ptr<SimTK::Integrator> integ;
   if (config.method == "semi_explicit_euler2") {
     integ = std::make_unique<SimTK::SemiExplicitEuler2Integrator>(system);
@@ -29,7 +133,7 @@ std::unique_ptr<SimTK::Integrator> MakeIntegrator(const SimTK::System& system,
   integ->setAllowInterpolation(false);
   integ->setReturnEveryInternalStep(true);
   integ->setProjectEveryStep(false);
-  return integ;
+  return std::make_unique<SimbodyStepper>(std::move(integ));
 }
 
 }  // namespace stork::sim

@@ -30,7 +30,7 @@ SimConfig Read(const Section& root) {
   const Section in = root.Sub("integrator");
   in.RejectUnknownKeys({"method", "accuracy", "max_step", "fixed_step"});
   in.GetChoice("method", c.integrator.method,
-               {"semi_explicit_euler2", "runge_kutta_merson", "runge_kutta_3",
+               {"symplectic_euler", "semi_explicit_euler2", "runge_kutta_merson", "runge_kutta_3",
                 "runge_kutta_feldberg", "verlet"});
   in.Get("accuracy", c.integrator.accuracy, InRange(1e-9, 0.1));
   in.Get("max_step", c.integrator.max_step, InRange(1e-7, 0.1));
@@ -42,7 +42,8 @@ SimConfig Read(const Section& root) {
   const Section gc = root.Sub("ground_contact");
   gc.RejectUnknownKeys({"stiffness", "dissipation", "static_friction", "dynamic_friction",
                         "viscous_friction", "transition_velocity", "sphere_radius", "points_x",
-                        "points_y"});
+                        "points_y", "friction", "tangential_stiffness_ratio",
+                        "tangential_dissipation"});
   GroundContactConfig& g = c.ground_contact;
   gc.Get("stiffness", g.stiffness, Positive());
   gc.Get("dissipation", g.dissipation, NonNegative());
@@ -50,6 +51,9 @@ SimConfig Read(const Section& root) {
   gc.Get("dynamic_friction", g.dynamic_friction, NonNegative());
   gc.Get("viscous_friction", g.viscous_friction, NonNegative());
   gc.Get("transition_velocity", g.transition_velocity, Positive());
+  gc.GetChoice("friction", g.friction, {"bristle", "regularised"});
+  gc.Get("tangential_stiffness_ratio", g.tangential_stiffness_ratio, InRange(1e-3, 10.0));
+  gc.Get("tangential_dissipation", g.tangential_dissipation, NonNegative());
   gc.Get("sphere_radius", g.sphere_radius, InRange(1e-4, 0.05));
   gc.Get("points_x", g.points_x, InRange(2, 10));
   gc.Get("points_y", g.points_y, InRange(2, 10));

@@ -15,24 +15,34 @@ namespace stork::sim {
 
 /// Time integration of the multibody system.
 struct IntegratorConfig {
-  /// "semi_explicit_euler2" (error-controlled, default), "runge_kutta_merson", "runge_kutta_3",
-  /// "runge_kutta_feldberg" or "verlet".
-  std::string method = "semi_explicit_euler2";
+  /// "symplectic_euler" (default: fixed step max_step, one force evaluation per step, see
+  /// sim/integrator.h), or Simbody's "semi_explicit_euler2", "runge_kutta_merson",
+  /// "runge_kutta_3", "runge_kutta_feldberg", "verlet" (error-controlled unless fixed_step).
+  std::string method = "symplectic_euler";
   double accuracy = 1e-3;   ///< relative accuracy for error-controlled methods [-]
-  double max_step = 1e-3;   ///< largest internal step [s] (bounded-step integration)
-  bool fixed_step = false;  ///< true: every internal step is max_step (no error control)
+  double max_step = 5e-4;   ///< largest internal step [s]; symplectic_euler: the step
+  bool fixed_step = false;  ///< Simbody methods: every internal step is max_step (no error control)
 };
 
 /// Compliant sole-ground contact: spheres on each sole against the half-space z <= 0.
 /// Normal law (Hunt-Crossley with Hertz exponent): f_n = k d^1.5 (1 + 1.5 c d_dot), d = depth.
-/// Friction: Simbody's regularised Stribeck/Coulomb law with a transition velocity.
+/// Friction: elastic stick-slip ("bristle", default) or Simbody's regularised Stribeck law
+/// ("regularised"); sim/contact_forces.h gives both laws.
 struct GroundContactConfig {
   double stiffness = 2.0e6;          ///< k [N/m^1.5]
   double dissipation = 1.0;          ///< c [s/m]
   double static_friction = 0.9;      ///< mu_s [-]
   double dynamic_friction = 0.8;     ///< mu_d [-], <= mu_s
   double viscous_friction = 0.0;     ///< mu_v [s/m]
-  double transition_velocity = 0.01; ///< slip speed at which static friction peaks [m/s]
+  /// bristle: a sliding sphere sticks again below this slip speed; regularised: slip speed at
+  /// which static friction peaks [m/s]
+  double transition_velocity = 0.01;
+  std::string friction = "bristle";  ///< "bristle" | "regularised"
+  /// bristle: tangential / normal contact stiffness (Mindlin 2 (1 - nu) / (2 - nu); 2/3 for
+  /// rubber, nu = 0.5) [-]
+  double tangential_stiffness_ratio = 2.0 / 3.0;
+  /// bristle: tangential damping k_t c_t d, the normal law's c for the spring [s/m]
+  double tangential_dissipation = 1.0;
   double sphere_radius = 0.01;       ///< radius of each sole sphere [m]; touches the sole plane
   int points_x = 3;                  ///< spheres along the sole length, corners included (>= 2)
   int points_y = 2;                  ///< spheres across the sole width, corners included (>= 2)

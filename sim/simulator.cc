@@ -122,7 +122,7 @@ struct Simulator::Impl {
   PushForce* push_ = nullptr;
   MobilizedBody::Translation pivot_;
   MobilizedBody::Universal ball_;
-  std::unique_ptr<SimTK::Integrator> integ_;
+  std::unique_ptr<TimeStepper> integ_;
 
   std::vector<SimTK::MobilizedBodyIndex> robot_bodies_;
   std::array<SimTK::MobilizedBodyIndex, kNumFeet> feet_;
@@ -260,7 +260,10 @@ void Simulator::Impl::BuildModel() {
   gp.viscous_friction = g.viscous_friction;
   gp.transition_velocity = g.transition_velocity;
   gp.radius = g.sphere_radius;
-  ground_ = new GroundContactForce(std::move(spheres), gp);
+  gp.friction = g.friction == "regularised" ? FrictionModel::kRegularised : FrictionModel::kBristle;
+  gp.tangential_stiffness_ratio = g.tangential_stiffness_ratio;
+  gp.tangential_dissipation = g.tangential_dissipation;
+  ground_ = new GroundContactForce(r.forces, std::move(spheres), gp);
   SimTK::Force::Custom(r.forces, ground_);
 
   // The pendulum ball: Ground -> pivot (Translation, locked where the ball is released) ->
@@ -288,6 +291,9 @@ void Simulator::Impl::BuildModel() {
     robot_mass_ += r.matter.getMobilizedBody(b).getBodyMass(s);
   }
   integ_ = MakeIntegrator(r.system, config_.integrator);
+  if (gp.friction == FrictionModel::kBristle) {
+    integ_->setPostStepHook([this](State& st) { ground_->UpdateAnchors(st); });
+  }
 }
 
 void Simulator::Impl::ParkBall(State& s) const {
@@ -300,7 +306,7 @@ void Simulator::Impl::SetTorques(const JointVector& tau) {
   for (int j = 0; j < kNumJoints; ++j) {
     actuators_.setOneMobilityForce(s, robot_->joints[j], SimTK::MobilizerUIndex(0), tau[j]);
   }
-  integ_->reinitialize(Stage::Dynamics, false);
+  integ_->reinitialize(Stage::Dynamics);
 }
 
 JointVector Simulator::Impl::FallbackTorque() const {
@@ -353,7 +359,7 @@ void Simulator::Impl::UpdateDisturbance() {
       } else if (t > o.start_time + 3.0 * expected_hit_time_ + 0.5) {
         ParkBall(s);
         ball_contact_->set_enabled(false);
-        integ_->reinitialize(Stage::Instance, false);
+        integ_->reinitialize(Stage::Instance);
         ball_phase_ = BallPhase::kIdle;
         FinishDisturbance("ball did not hit the torso");
         return;
@@ -365,7 +371,7 @@ void Simulator::Impl::UpdateDisturbance() {
       o.impulse_norm = o.impulse.norm();
       ParkBall(s);
       ball_contact_->set_enabled(false);
-      integ_->reinitialize(Stage::Instance, false);
+      integ_->reinitialize(Stage::Instance);
       ball_phase_ = BallPhase::kAfter;
     }
     if (ball_phase_ == BallPhase::kAfter &&
@@ -674,7 +680,7 @@ void Simulator::Step() {
       m.push_->Clear();
       m.push_running_ = false;
       m.integ_->updAdvancedState().invalidateAllCacheAtOrAbove(Stage::Dynamics);
-      m.integ_->reinitialize(Stage::Dynamics, false);
+      m.integ_->reinitialize(Stage::Dynamics);
     }
     m.StepIntegratorTo(t_end);
   } catch (const std::exception& e) {
@@ -763,7 +769,7 @@ DisturbanceOutcome Simulator::StartBall(const BallSpec& spec) {
   m.ball_contact_->set_enabled(true);
   m.ball_contact_->ResetImpulse(s);
   s.invalidateAllCacheAtOrAbove(Stage::Instance);
-  m.integ_->reinitialize(Stage::Instance, false);
+  m.integ_->reinitialize(Stage::Instance);
   m.ball_phase_ = BallPhase::kSwinging;
   m.last_ball_force_time_ = -1.0;
   // Quarter period of a pendulum of amplitude theta (second-order series).
@@ -797,7 +803,7 @@ DisturbanceOutcome Simulator::StartPush(const PushSpec& spec) {
   }
   m.push_->Set(it->second, ToVec3(spec.point), spec.force * ToVec3(spec.direction.normalized()));
   m.integ_->updAdvancedState().invalidateAllCacheAtOrAbove(Stage::Dynamics);
-  m.integ_->reinitialize(Stage::Dynamics, false);
+  m.integ_->reinitialize(Stage::Dynamics);
   m.push_running_ = true;
   m.push_end_ = time() + spec.duration;
   o.state = DisturbanceState::kAccepted;

@@ -6,10 +6,10 @@ gravity: 9.81                             # [m/s^2], along -z
 control_period: 0.001                     # one control tick [s]
 
 integrator:
-  method: semi_explicit_euler2   # semi_explicit_euler2 | runge_kutta_merson | runge_kutta_3 | runge_kutta_feldberg | verlet
-  accuracy: 1.0e-3               # relative accuracy of the error control [-]
-  max_step: 1.0e-3               # largest internal step [s], <= control_period
-  fixed_step: false              # true: every step is max_step, no error control
+  method: symplectic_euler       # symplectic_euler (fixed step) | semi_explicit_euler2 | runge_kutta_merson | runge_kutta_3 | runge_kutta_feldberg | verlet
+  accuracy: 1.0e-3               # relative accuracy of the error control (Simbody methods) [-]
+  max_step: 5.0e-4               # largest internal step [s], <= control_period; symplectic_euler: the step
+  fixed_step: false              # Simbody methods: true = every step is max_step, no error control
 
 ground_contact:                  # sole spheres vs the ground half-space z <= 0
   stiffness: 2.0e6               # Hunt-Crossley/Hertz k in f = k d^1.5 (1 + 1.5 c d_dot) [N/m^1.5]
@@ -17,7 +17,10 @@ ground_contact:                  # sole spheres vs the ground half-space z <= 0
   static_friction: 0.9           # mu_s [-]
   dynamic_friction: 0.8          # mu_d [-], <= mu_s
   viscous_friction: 0.0          # mu_v [s/m]
-  transition_velocity: 0.01      # slip speed of peak (static) friction [m/s]
+  friction: bristle              # bristle (elastic stick-slip, anchored springs) | regularised (Simbody's Stribeck law)
+  tangential_stiffness_ratio: 0.6666666666666666  # bristle: k_t / k_n (Mindlin 2(1-nu)/(2-nu), rubber nu = 0.5) [-]
+  tangential_dissipation: 1.0    # bristle: spring damping k_t c_t d [s/m]
+  transition_velocity: 0.01      # bristle: sliding sticks again below this slip speed; regularised: slip speed of peak friction [m/s]
   sphere_radius: 0.01            # [m]; lowest point on the sole plane
   points_x: 3                    # spheres along the sole rim, corners included [-]
   points_y: 2                    # spheres across the sole, corners included [-]

@@ -21,7 +21,7 @@ namespace {
 constexpr double kG = 9.81;
 constexpr double kTick = 1e-3;
 
-void StepTicks(Integrator& integ, int ticks) {
+void StepTicks(stork::sim::TimeStepper& integ, int ticks) {
   const double t0 = integ.getTime();
   for (int k = 1; k <= ticks; ++k) {
     while (integ.getTime() < t0 + k * kTick) integ.stepTo(t0 + k * kTick);
