@@ -1,5 +1,6 @@
 #include "qp/dense_qp.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Jacobi>
 #include <algorithm>
 #include <cmath>
@@ -82,34 +83,22 @@ Eigen::Ref<const Eigen::VectorXd> DenseQp::Normal(int index) const {
 }
 
 bool DenseQp::Factorise(double shift) {
-  // Upper factor U = L' column by column (contiguous dot products), then Linv = U^-T.
-  Eigen::MatrixXd& U = L_;
-  U.setZero();
+  // H + shift I = L L' in place (Eigen's blocked Cholesky on the preallocated L_; no heap
+  // allocation at these sizes), then Linv = L^-1 by forward substitution L X = I (the strict
+  // upper triangle of X stays exactly zero).
   double max_diag = 0.0;
-  double min_pivot = kInf;
   for (int j = 0; j < n_; ++j) max_diag = std::max(max_diag, std::abs(H_(j, j)));
-  for (int j = 0; j < n_; ++j) {
-    const double d = H_(j, j) + shift - U.col(j).head(j).squaredNorm();
-    if (!(d > 0.0) || !std::isfinite(d)) return false;
-    min_pivot = std::min(min_pivot, d);
-    const double ujj = std::sqrt(d);
-    U(j, j) = ujj;
-    for (int i = j + 1; i < n_; ++i) {
-      U(j, i) = (H_(i, j) - U.col(i).head(j).dot(U.col(j).head(j))) / ujj;
-    }
-  }
+  L_ = H_;
+  if (shift != 0.0) L_.diagonal().array() += shift;
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(L_);
+  if (llt.info() != Eigen::Success) return false;
+  const double min_pivot = L_.diagonal().array().square().minCoeff();  // min_j L_jj^2
+  if (!std::isfinite(min_pivot) || !(min_pivot > 0.0)) return false;
   if (shift == 0.0 && min_pivot < settings_.pd_threshold * std::max(max_diag, 1e-300)) {
     return false;  // positive definite in name only: treat as semidefinite
   }
-  // Linv = L^-1, L = U'. Column j: L X_j = e_j.
-  Linv_.setZero();
-  for (int j = 0; j < n_; ++j) {
-    Linv_(j, j) = 1.0 / U(j, j);
-    for (int i = j + 1; i < n_; ++i) {
-      const double s = U.col(i).segment(j, i - j).dot(Linv_.col(j).segment(j, i - j));
-      Linv_(i, j) = -s / U(i, i);
-    }
-  }
+  Linv_.setIdentity();
+  L_.triangularView<Eigen::Lower>().solveInPlace(Linv_);
   return true;
 }
 

@@ -17,7 +17,27 @@ HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpLevelSize>& levels,
   int max_m = 0;
   int total_p = 0;
   levels_.resize(levels.size());
-  qps_.reserve(levels.size());
+  // QP sizes per level first (the vector of QPs must not reallocate while being filled).
+  std::size_t num_qps = 0;
+  {
+    int rows_above = 0, p_sum = 0;
+    for (const HqpLevelSize& ls : levels) {
+      p_sum += std::max(ls.ineq_rows, 0);
+      const int rmin = std::max(1, n_ - rows_above);
+      // Rough footprint of a DenseQp with r variables and p_sum inequality rows.
+      std::size_t bytes = 0;
+      for (int r = rmin; r < n_; ++r) {
+        const std::size_t rr = static_cast<std::size_t>(r), pp = static_cast<std::size_t>(p_sum);
+        bytes += 8 * (5 * rr * rr + 2 * rr * pp + 8 * (rr + pp));
+      }
+      const bool pool = rmin < n_ && bytes <= settings_.pool_budget_bytes;
+      qp_rmin_.push_back(pool ? rmin : n_);
+      qp_first_.push_back(static_cast<int>(num_qps));
+      num_qps += static_cast<std::size_t>(n_ - qp_rmin_.back() + 1);
+      rows_above += std::max(ls.task_rows, 0);
+    }
+  }
+  qps_.reserve(num_qps);
   for (std::size_t i = 0; i < levels.size(); ++i) {
     Level& lv = levels_[i];
     lv.max_m = std::max(levels[i].task_rows, 0);
@@ -31,7 +51,7 @@ HierarchicalQp::HierarchicalQp(int n, const std::vector<HqpLevelSize>& levels,
     max_m = std::max(max_m, lv.max_m);
     total_p += lv.max_p;
     qp_rows_.push_back(total_p);
-    qps_.emplace_back(n_, 0, total_p, settings_.qp);
+    for (int r = qp_rmin_[i]; r <= n_; ++r) qps_.emplace_back(r, 0, total_p, settings_.qp);
   }
   results_.resize(levels.size());
   level_ineq_used_.assign(levels.size(), 1);
@@ -102,6 +122,11 @@ void HierarchicalQp::ClearInequalities(int level) {
   if (level >= 0 && level < num_levels()) levels_[level].p = 0;
 }
 
+DenseQp& HierarchicalQp::LevelQp(int level, int r) {
+  const int rmin = qp_rmin_[level];
+  return qps_[qp_first_[level] + (r >= rmin ? r - rmin : n_ - rmin)];
+}
+
 Status HierarchicalQp::Solve() {
   x_.setZero();
   N_.setIdentity();
@@ -134,9 +159,12 @@ Status HierarchicalQp::Solve() {
       r_.head(m).array() *= lv.w.head(m).array();
     }
 
-    // Padded QP in z (n variables, the last n - r fixed at 0 by an identity block).
-    H_.setZero();
-    gz_.setZero();
+    // The level's QP in z: r variables, or n with the last n - r fixed at 0 by an identity
+    // block when this level has no QP of size r (see LevelQp).
+    DenseQp& qp = LevelQp(i, r);
+    const int nz = qp.n();
+    H_.topLeftCorner(nz, nz).setZero();
+    gz_.head(nz).setZero();
     double max_diag = 1.0;
     if (m > 0 && r > 0) {
       H_.topLeftCorner(r, r).noalias() = M_.topLeftCorner(m, r).transpose() * M_.topLeftCorner(m, r);
@@ -146,7 +174,7 @@ Status HierarchicalQp::Solve() {
     const double eps = settings_.regularisation * max_diag;
     res.regularisation = eps;
     H_.diagonal().head(r).array() += eps;
-    H_.diagonal().tail(n_ - r).setOnes();
+    H_.diagonal().segment(r, nz - r).setOnes();
 
     // Inequalities of this and the higher levels, in z.
     const int rows = qp_rows_[i];
@@ -157,12 +185,12 @@ Status HierarchicalQp::Solve() {
       if (j == i && !lv.valid) continue;
       const int p = lj.p;
       if (p == 0) continue;
-      auto Cz = Caug_.block(row, 0, p, n_);
+      auto Cz = Caug_.block(row, 0, p, nz);
       if (identity_n) {
         Cz = lj.C.topRows(p);
       } else {
         Cz.leftCols(r).noalias() = lj.C.topRows(p) * N_.leftCols(r);
-        Cz.rightCols(n_ - r).setZero();
+        Cz.rightCols(nz - r).setZero();
       }
       laug_.segment(row, p).noalias() = -(lj.C.topRows(p) * x_);
       uaug_.segment(row, p) = laug_.segment(row, p) + lj.u.head(p);
@@ -171,15 +199,15 @@ Status HierarchicalQp::Solve() {
     }
     // Unused rows of this level's QP: no constraint.
     if (row < rows) {
-      Caug_.block(row, 0, rows - row, n_).setZero();
+      Caug_.block(row, 0, rows - row, nz).setZero();
       laug_.segment(row, rows - row).setConstant(-std::numeric_limits<double>::infinity());
       uaug_.segment(row, rows - row).setConstant(std::numeric_limits<double>::infinity());
     }
 
-    DenseQp& qp = qps_[i];
-    const DenseQpResult& qr = qp.Solve(H_, gz_, empty_mat_, empty_vec_, Caug_.topRows(rows),
-                                       laug_.head(rows), uaug_.head(rows), empty_vec_,
-                                       empty_vec_);
+    const DenseQpResult& qr =
+        qp.Solve(H_.topLeftCorner(nz, nz), gz_.head(nz), empty_mat_, empty_vec_,
+                 Caug_.topLeftCorner(rows, nz), laug_.head(rows), uaug_.head(rows), empty_vec_,
+                 empty_vec_);
     res.status = qr.status;
     res.iterations = qr.iterations;
     if (qr.status != Status::kOptimal) {

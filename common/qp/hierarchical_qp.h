@@ -24,6 +24,13 @@
 // is reported kInfeasible: x stays at the higher levels' solution, that level's task does not
 // restrict lower levels and its inequalities are left out of the lower levels.
 //
+// Level QP size: level i's QP has exactly r variables (the free dimension left by the levels
+// above), not n: each level keeps one DenseQp per possible r, created at construction (r from
+// n - sum of the higher levels' task rows to n), so a WBC-shaped hierarchy (28 variables, 6 + 6
+// task rows above the last level) solves 28-, 22- and 16-variable QPs instead of three 28-variable
+// QPs padded with fixed variables. When that pool would exceed pool_budget_bytes, the level uses a
+// single n-variable QP with the fixed directions padded by an identity block (same solution).
+//
 // Sizes are fixed at construction; SetTask / SetInequalities / Solve make no heap allocation.
 
 #include <vector>
@@ -48,6 +55,8 @@ struct HierarchicalQpSettings {
   double rank_tolerance = 1e-9;
   /// Settings of every level's QP (pd_threshold is lowered to 0.1 * regularisation).
   DenseQpSettings qp;
+  /// Memory allowed for the per-rank QPs of one level (see the header comment) [bytes].
+  std::size_t pool_budget_bytes = std::size_t{8} << 20;
 };
 
 /// What one level achieved in the last Solve().
@@ -106,7 +115,11 @@ class HierarchicalQp {
   int n_;
   HierarchicalQpSettings settings_;
   std::vector<Level> levels_;
+  // Level i's QPs: qps_[qp_first_[i] + (r - qp_rmin_[i])] has r variables for r in
+  // [qp_rmin_[i], n]; qp_rmin_[i] == n means a single n-variable QP (padded when r < n).
+  DenseQp& LevelQp(int level, int r);
   std::vector<DenseQp> qps_;
+  std::vector<int> qp_first_, qp_rmin_;
   std::vector<int> qp_rows_;  // inequality rows of each level's QP (cumulative)
   std::vector<HqpLevelResult> results_;
   std::vector<char> level_ineq_used_;
