@@ -295,7 +295,8 @@ struct WbcProblem {
   VectorXd h;
 };
 
-double RunHqp(int ticks, std::vector<double>* us, std::vector<double>* cpu_us, int* non_optimal) {
+double RunHqp(int ticks, std::vector<double>* us, std::vector<double>* cpu_us, int* non_optimal,
+              int* proximal_levels) {
   std::mt19937 rng(2024);
   std::normal_distribution<double> nd;
   const int nv = 16, nx = 28;
@@ -361,6 +362,9 @@ double RunHqp(int ticks, std::vector<double>* us, std::vector<double>* cpu_us, i
     const auto t1 = Clock::now();
     cpu_us->push_back(ThreadCpuUs() - c0);
     if (s != stork::qp::Status::kOptimal) ++*non_optimal;
+    for (int lv = 0; lv < hqp.num_levels(); ++lv) {
+      if (hqp.level_result(lv).proximal_iterations > 1) ++*proximal_levels;
+    }
     const double us_t = std::chrono::duration<double, std::micro>(t1 - t0).count();
     us->push_back(us_t);
     worst = std::max(worst, us_t);
@@ -382,8 +386,8 @@ int main(int argc, char** argv) {
   const MpcRun r10 = RunMpc(10, dt, ticks, false);
   const MpcRun r40 = RunMpc(40, dt, ticks, false);
   std::vector<double> hqp_us, hqp_cpu_us;
-  int hqp_non_optimal = 0;
-  const double hqp_max = RunHqp(2000, &hqp_us, &hqp_cpu_us, &hqp_non_optimal);
+  int hqp_non_optimal = 0, hqp_proximal = 0;
+  const double hqp_max = RunHqp(2000, &hqp_us, &hqp_cpu_us, &hqp_non_optimal, &hqp_proximal);
 
   const double p50 = Percentile(r20.us, 0.5);
   const double mx = *std::max_element(r20.us.begin(), r20.us.end());
@@ -407,6 +411,8 @@ int main(int argc, char** argv) {
               Percentile(hqp_us, 0.5), hqp_max, hqp_non_optimal);
   std::printf("  thread CPU time: p50 %.2f us  max %.2f us\n", Percentile(hqp_cpu_us, 0.5),
               *std::max_element(hqp_cpu_us.begin(), hqp_cpu_us.end()));
+  std::printf("  level solves on the proximal (semidefinite) path: %d of %d\n", hqp_proximal,
+              3 * static_cast<int>(hqp_us.size()));
   if (!json.empty()) {
     FILE* f = std::fopen(json.c_str(), "w");
     if (!f) return 1;

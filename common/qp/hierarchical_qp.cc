@@ -210,6 +210,7 @@ Status HierarchicalQp::Solve() {
                  empty_vec_);
     res.status = qr.status;
     res.iterations = qr.iterations;
+    res.proximal_iterations = qr.proximal_iterations;
     if (qr.status != Status::kOptimal) {
       if (overall == Status::kOptimal) overall = qr.status;
       res.null_dim = r;

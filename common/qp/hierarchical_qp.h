@@ -67,6 +67,8 @@ struct HqpLevelResult {
   int rank = 0;                ///< rank of A_i N_{i-1} (directions this level fixes)
   int null_dim = 0;            ///< dimension of the free space left to the lower levels
   int iterations = 0;          ///< active-set changes of the level's QP
+  int proximal_iterations = 0; ///< proximal subproblems (1 = direct solve; > 1: the level's
+                               ///< Gauss-Newton matrix was numerically semidefinite, slow path)
 };
 
 class HierarchicalQp {
