@@ -8,5 +8,3 @@ if(TARGET stork_loop AND TARGET stork_mcap AND TARGET stork_bag_core AND TARGET 
     stork_warnings)
   catch_discover_tests(test_golden_replay PROPERTIES TIMEOUT 300)
 endif()
-# The experiment runners (deploy/experiments/, `deploy/stork experiment NAME`).
-include(${CMAKE_CURRENT_SOURCE_DIR}/../deploy/experiments/experiments.cmake OPTIONAL)

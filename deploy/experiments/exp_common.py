@@ -1,6 +1,6 @@
 """Shared machinery of `deploy/stork experiment NAME` (docs/experiments.md).
 
-Runs in-process loops (build/bin/stork-loop, build/bin/stork-exp-push) as subprocesses on a small
+Runs in-process loops (build/bin/stork-loop, balls and pushes) as subprocesses on a small
 worker pool, shows progress (runs done / total, elapsed, estimated time left), and turns each run's
 JSON summary into one object of summary.json's `runs` list.
 """
@@ -88,8 +88,8 @@ def loop_cmd(scheme, direction, mass, hit_time, duration, json_path, csv_path=No
 
 
 def push_cmd(scheme, direction, force, push_duration, push_time, duration, json_path):
-    return [os.path.join(BIN, "stork-exp-push"), "--scheme", scheme, "--estimator", ESTIMATOR,
-            "--from", direction, "--force", f"{force:.6g}", "--push-duration", f"{push_duration:.6g}",
+    return [os.path.join(BIN, "stork-loop"), "--scheme", scheme, "--estimator", ESTIMATOR,
+            "--from", direction, "--push-force", f"{force:.6g}", "--push-duration", f"{push_duration:.6g}",
             "--push-time", str(push_time), "--duration", str(duration), "--config-dir", CONFIG,
             "--json", json_path]
 

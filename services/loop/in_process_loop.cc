@@ -8,8 +8,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "estimator_config.h"
-#include "planner_config.h"
 
 namespace stork::loop {
 namespace {
@@ -26,7 +24,20 @@ double Percentile(std::vector<double>& v, double p) {
   return v[k];
 }
 
-bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
+std::string JsonEscape(const std::string& in) {
+  std::string out;
+  for (const char c : in) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -37,6 +48,7 @@ std::string LoopSummary::ToJson() const {
     << "  \"survived\": " << (survived ? "true" : "false") << ",\n"
     << "  \"failure\": \"" << failure << "\",\n"
     << "  \"failure_time\": " << failure_time << ",\n"
+    << "  \"failure_detail\": \"" << JsonEscape(failure_detail) << "\",\n"
     << "  \"one_foot_time\": " << one_foot_time << ",\n"
     << "  \"hold_time\": " << hold_time << ",\n"
     << "  \"max_com_error_hold\": " << max_com_error_hold << ",\n"
@@ -105,38 +117,10 @@ double BisectMass(double lo, double hi, double tolerance,
 }
 
 InProcessLoop::InProcessLoop(const LoopOptions& options) : options_(options) {
-  const std::string& dir = options_.config_dir;
-  sim_config_ = sim::LoadSimConfig(Join(dir, "sim.yaml"));
+  sim_config_ = sim::LoadSimConfig(Join(options_.config_dir, "sim.yaml"));
   sim_ = std::make_unique<sim::Simulator>(sim_config_);
-
-  estimator::EstimatorFileConfig est = estimator::LoadEstimatorConfig(Join(dir, "estimator.yaml"));
-  estimator_model_ = dyn::LoadUrdfModel(est.urdf_path, {kJointNames.begin(), kJointNames.end()});
-  estimator_ = std::make_unique<estimator::Estimator>(est.estimator, estimator_model_);
-
-  wbc::WbcConfig wcfg;
-  if (options_.wbc_config) {
-    wcfg = *options_.wbc_config;
-  } else if (FileExists(Join(dir, "wbc.yaml"))) {
-    wcfg = wbc::LoadWbcConfig(Join(dir, "wbc.yaml"));
-  } else {
-    wcfg = wbc::DefaultWbcConfig(sim_config_.urdf_path);
-  }
-  wcfg.scheme = options_.scheme;
-  wbc_ = std::make_unique<wbc::WholeBodyController>(wcfg);
-
-  if (options_.scheme == wbc::Scheme::kTpmpc) {
-    planner::PlannerConfig pcfg = options_.planner_config
-                                      ? *options_.planner_config
-                                      : planner::LoadPlannerConfig(Join(dir, "planner.yaml"));
-    // The planner's CoM reference must be the WBC's: the same stance foot and CoM target.
-    const double side = wcfg.stand.stance == Foot::kLeft ? 1.0 : -1.0;
-    pcfg.tpmpc.stance = wcfg.stand.stance;
-    pcfg.reference.sole_centre_in_foot =
-        Eigen::Vector3d(wcfg.contact.sole_centre_x + wcfg.stand.com_offset.x(),
-                        -side * wcfg.stand.com_offset.y(), -wcfg.contact.sole_depth);
-    pcfg.reference.com_height = wcfg.stand.com_offset.z();
-    planner_ = std::make_unique<planner::SwingPlanner>(pcfg);
-  }
+  stack_ = std::make_unique<ControllerStack>(options_.config_dir, options_.scheme,
+                                             options_.wbc_config, options_.planner_config);
 }
 
 InProcessLoop::~InProcessLoop() = default;
@@ -144,8 +128,7 @@ InProcessLoop::~InProcessLoop() = default;
 LoopSummary InProcessLoop::Run() {
   LoopSummary sum;
   sim_->Reset();
-  estimator_->Reset();
-  wbc_->Reset();
+  stack_->Reset();
   const double period = sim_config_.control_period;
   const auto n_ticks = static_cast<std::uint64_t>(std::llround(options_.duration / period));
   std::vector<double> wbc_us, mpc_us;
@@ -165,11 +148,13 @@ LoopSummary InProcessLoop::Run() {
     csv.precision(6);
   }
 
-  const double lookahead = wbc_->config().plan_lookahead;
   bool ball_started = false;
+  bool push_started = false;
+  bool sim_error = false;
   double last_out_of_band = -1.0;
+  SensorSample hooked_sense;
   const auto wall0 = std::chrono::steady_clock::now();
-  const double hold_start = wbc_->stand().hold_start_time();
+  const double hold_start = stack_->wbc().stand().hold_start_time();
   for (std::uint64_t k = 0; k < n_ticks; ++k) {
     const double t = sim_->time();
     if (options_.ball && !ball_started && t >= options_.hit_time) {
@@ -182,36 +167,41 @@ LoopSummary InProcessLoop::Run() {
       }
       ball_started = true;
     }
-    // SensorData k -> RobotState k.
-    const SensorSample& sense = sim_->Sense();
-    const sim::GroundTruthSample& truth = sim_->Truth();
-    const estimator::RobotStateEstimate& est =
-        options_.kalman_filter ? estimator_->Update(sense)
-                               : estimator_->UpdatePerfect(truth.state, sense);
-    // -> SwingPlan k.
-    const planner::SwingPlanResult* plan = nullptr;
-    wbc::SwingReference ref;
-    double mpc_time = 0.0;
-    if (planner_) {
-      planner::PlannerInput in;
-      in.state = est.state;
-      in.foot_contact = est.foot_contact;
-      in.com_position = est.com_position;
-      plan = &planner_->Step(in);
-      mpc_time = plan->solve_time_us;
-      if (planner_->phase() == planner::StancePhase::kHold) mpc_us.push_back(mpc_time);
-      if (plan->valid) {
-        ref = SampleSwingPlan(*plan, lookahead);
-      } else {
-        plan = nullptr;
+    if (options_.push && !push_started && t >= options_.push->time) {
+      const PushOptions& po = *options_.push;
+      sim::PushSpec p;
+      p.force = po.force;
+      p.duration = po.duration;
+      p.direction =
+          po.from == sim::BallFrom::kSide ? -Eigen::Vector3d::UnitY() : -Eigen::Vector3d::UnitX();
+      p.body = "torso";
+      // The point of the torso `height` above the ground, on its frame's vertical (as the ball).
+      const FloatingBaseState& base = sim_->Truth().state;
+      const Eigen::Vector3d offset_W(0.0, 0.0, po.height - base.base_position.z());
+      p.point = base.base_orientation.conjugate() * offset_W;
+      const sim::DisturbanceOutcome o = sim_->StartPush(p);
+      if (o.state == sim::DisturbanceState::kRejected) {
+        throw std::runtime_error("push rejected: " + o.message);
       }
+      push_started = true;
     }
-    // -> JointCommand k, applied at tick k.
-    const wbc::WbcOutput& out = wbc_->Step(est.state, plan ? &ref : nullptr, !est.valid);
+    // SensorData k -> RobotState k -> SwingPlan k -> JointCommand k, applied at tick k.
+    const SensorSample* sense = &sim_->Sense();
+    if (options_.sensor_hook) {
+      hooked_sense = *sense;
+      options_.sensor_hook(hooked_sense);
+      sense = &hooked_sense;
+    }
+    const sim::GroundTruthSample& truth = sim_->Truth();
+    const wbc::WbcOutput& out =
+        stack_->Step(*sense, options_.kalman_filter ? nullptr : &truth.state);
+    const double mpc_time = stack_->mpc_time_us();
+    if (stack_->planner_in_hold()) mpc_us.push_back(mpc_time);
     wbc_us.push_back(out.solve_time_us);
     if (out.safe_mode) ++sum.safe_ticks;
     if (out.level1_failed) ++sum.level1_failures;
     if (record_commands_) commands_.push_back(out.command.torque);
+    if (options_.tick_hook) options_.tick_hook(k, *sense, out);
     sim_->ApplyCommand(out.command);
 
     // Bookkeeping on the exact state.
@@ -222,7 +212,7 @@ LoopSummary InProcessLoop::Run() {
     if (out.phase == wbc::StandPhase::kHold && t > hold_start + 1.0 && !hit) {
       // Relative to the stance foot, so that an estimator's base drift (which moves the target
       // with the measured foot) is not counted as CoM error: the true CoM against the target.
-      const int st = static_cast<int>(wbc_->stand().stance());
+      const int st = static_cast<int>(stack_->wbc().stand().stance());
       const Eigen::Vector3d e = (out.com_target - out.stance_position) -
                                 (truth.com_position - truth.foot_position[st]);
       sum.max_com_error_hold = std::max(sum.max_com_error_hold, e.norm());
@@ -250,12 +240,18 @@ LoopSummary InProcessLoop::Run() {
           << out.torso_error.x() << ',' << out.torso_error.y() << ',' << out.torso_error.z();
       for (int j = 0; j < kNumJoints; ++j) csv << ',' << truth.state.joint_position[j];
       // The WBC's commanded stance wrench: |tangential| / normal (W axes; the stance sole is flat).
-      const int st = static_cast<int>(wbc_->stand().stance());
+      const int st = static_cast<int>(stack_->wbc().stand().stance());
       const Eigen::Vector3d f_st = out.solution.segment<3>(wbc::Layout::Wrench(st));
       const double use = f_st.z() > 1e-6 ? f_st.head<2>().norm() / f_st.z() : 0.0;
       csv << ',' << truth.stance_slip << ',' << truth.stance_tilt << ',' << use << '\n';
     }
-    sim_->Step();
+    try {
+      sim_->Step();
+    } catch (const std::exception& e) {  // a fall that breaks the integrator ends the run
+      sum.failure_detail = e.what();
+      sim_error = true;
+      break;
+    }
     if (options_.stop_on_failure && !sim_->verdict().alive) break;
   }
   const double wall =
@@ -281,9 +277,14 @@ LoopSummary InProcessLoop::Run() {
     } else if (dist->contact_start_time >= 0.0) {
       sum.recovery_time = 0.0;
     }
-  } else if (options_.ball) {
+  } else if (options_.ball || options_.push) {
     sum.survived = false;
-    sum.failure = verdict.alive ? "ball_not_released" : sum.failure;
+    if (verdict.alive) sum.failure = options_.ball ? "ball_not_released" : "push_not_started";
+  }
+  if (sim_error) {
+    sum.survived = false;
+    if (sum.failure == "none") sum.failure = "simulator_error";
+    if (sum.failure_time < 0.0) sum.failure_time = sum.simulated;
   }
   // The stance itself must be reached.
   if (sum.one_foot_time < 0.0 && sum.survived) {

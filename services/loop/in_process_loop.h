@@ -2,6 +2,8 @@
 // The in-process closed loop: simulator core -> estimator core -> planner core -> WBC core, one
 // call each per 1 ms tick, in exactly the order of the DDS lockstep pipeline:
 //   SensorData k -> RobotState k -> SwingPlan k -> JointCommand k, applied at tick k.
+// The controller half of the tick is ControllerStack (controller_stack.h). A ball or a push on
+// the torso disturbs the run; hooks let the golden recording see (and round-trip) each tick.
 // No middleware; deterministic (same options, same command stream).
 
 #include <cstdint>
@@ -13,12 +15,23 @@
 
 #include <Eigen/Core>
 
+#include "controller_stack.h"
 #include "estimator.h"
 #include "sim/simulator.h"
 #include "swing_planner.h"
 #include "whole_body_controller.h"
 
 namespace stork::loop {
+
+/// A constant-force push on the torso (sim::PushSpec), applied at the point `height` above the
+/// ground on the torso frame's vertical (as the ball), along -x (front) or -y (side).
+struct PushOptions {
+  double force = 100.0;    ///< [N]
+  double duration = 0.1;   ///< [s]
+  double time = 6.0;       ///< push start [s]
+  double height = 0.8;     ///< application point height above the ground at push start [m]
+  sim::BallFrom from = sim::BallFrom::kFront;
+};
 
 struct LoopOptions {
   std::string config_dir = "deploy/config";  ///< sim.yaml, estimator.yaml, planner.yaml, wbc.yaml
@@ -29,24 +42,31 @@ struct LoopOptions {
   sim::BallFrom ball_from = sim::BallFrom::kFront;
   double hit_time = 6.0;        ///< ball release time [s] (it hits about 0.5 s later)
   double duration = 10.0;       ///< simulated time [s]
+  std::optional<PushOptions> push;  ///< a push instead of (or besides) the ball
   bool stop_on_failure = true;  ///< end the run at the first failed survival criterion
-  bool sensor_noise = true;     ///< with the KF: keep sim.yaml's noise (false: zero it)
   std::string csv_path;         ///< per-tick traces if not empty
   /// Overrides applied after loading the files (for sweeps and tests).
   std::optional<wbc::WbcConfig> wbc_config;
   std::optional<planner::PlannerConfig> planner_config;
+  /// Called each tick on a copy of the simulator's SensorSample before the estimator sees it
+  /// (the golden recording passes it through its CDR serialisation here). Empty: no copy.
+  std::function<void(SensorSample&)> sensor_hook;
+  /// Called each tick with the sample the estimator saw and the WBC output, before the simulator
+  /// applies out.command.
+  std::function<void(std::uint64_t tick, const SensorSample&, const wbc::WbcOutput&)> tick_hook;
 };
 
 struct LoopSummary {
   bool survived = false;        ///< alive at the end (and the ball, if any, survived)
   std::string failure = "none";  ///< first failed survival criterion
   double failure_time = -1.0;   ///< [s]
+  std::string failure_detail;   ///< the simulator's message when it stopped with an error
   double one_foot_time = -1.0;  ///< first tick of the simulator's one-foot phase [s]
   double hold_time = 0.0;       ///< time in the one-foot phase [s]
   double max_com_error_hold = 0.0;  ///< max |CoM target - CoM| over the hold, 1 s after it starts [m]
   double max_com_error_hold_xy = 0.0;  ///< ... horizontal part [m]
   double max_com_error_hold_z = 0.0;   ///< ... vertical part [m]
-  double impulse = 0.0;         ///< ball impulse delivered [N s]
+  double impulse = 0.0;         ///< ball or push impulse delivered [N s]
   double peak_force = 0.0;      ///< [N]
   double contact_time = -1.0;   ///< ball contact start [s]
   double max_com_excursion = 0.0;  ///< horizontal CoM distance from the pre-hit CoM [m]
@@ -73,15 +93,14 @@ class InProcessLoop {
   /// The command stream of the last Run (one torque vector per tick), for determinism tests.
   const std::vector<JointVector>& commands() const { return commands_; }
   void set_record_commands(bool on) { record_commands_ = on; }
+  const sim::Simulator& simulator() const { return *sim_; }
+  const sim::SimConfig& sim_config() const { return sim_config_; }
 
  private:
   LoopOptions options_;
   sim::SimConfig sim_config_;
   std::unique_ptr<sim::Simulator> sim_;
-  std::unique_ptr<estimator::Estimator> estimator_;
-  std::unique_ptr<planner::SwingPlanner> planner_;
-  std::unique_ptr<wbc::WholeBodyController> wbc_;
-  dyn::Model estimator_model_;
+  std::unique_ptr<ControllerStack> stack_;
   bool record_commands_ = false;
   std::vector<JointVector> commands_;
 };

@@ -25,7 +25,19 @@ int DoMain(int argc, char** argv) {
   app.add_option("--estimator", estimator, "kf | perfect")
       ->check(CLI::IsMember({"kf", "perfect"}))->capture_default_str();
   app.add_option("--ball-mass", mass, "ball mass [kg]; 0 = no ball")->check(stork::cli::NonNegative());
-  app.add_option("--from", from, "ball direction: front | side")
+  double push_force = 0.0;
+  stork::loop::PushOptions push;
+  app.add_option("--push-force", push_force,
+                 "push on the torso instead of a ball [N]; 0 = no push")
+      ->check(stork::cli::NonNegative());
+  app.add_option("--push-duration", push.duration, "push duration [s]")
+      ->check(stork::cli::Positive())->capture_default_str();
+  app.add_option("--push-time", push.time, "push start [s]")
+      ->check(stork::cli::NonNegative())->capture_default_str();
+  app.add_option("--push-height", push.height,
+                 "push application point height above the ground [m]")
+      ->check(stork::cli::Positive())->capture_default_str();
+  app.add_option("--from", from, "ball or push direction: front (along -x) | side (along -y)")
       ->check(CLI::IsMember({"front", "side"}))->capture_default_str();
   app.add_option("--hit-time", opt.hit_time, "ball release time [s] (contact ~0.5 s later)")
       ->check(stork::cli::NonNegative())->capture_default_str();
@@ -50,6 +62,15 @@ int DoMain(int argc, char** argv) {
   opt.ball_from = from == "side" ? stork::sim::BallFrom::kSide : stork::sim::BallFrom::kFront;
   opt.ball = mass > 0.0;
   opt.ball_mass = mass;
+  if (push_force > 0.0) {
+    if (opt.ball || bisect_hi > 0.0) {
+      std::cerr << "stork-loop: --push-force goes with neither --ball-mass nor --bisect-*\n";
+      return stork::cli::kExitUsage;
+    }
+    push.force = push_force;
+    push.from = opt.ball_from;
+    opt.push = push;
+  }
   opt.csv_path = csv;
 
   if (bisect_hi > bisect_lo && bisect_lo > 0.0) {

@@ -7,9 +7,10 @@
 //
 // The recording is made by this binary on purpose:
 //   test_golden_replay --refresh [--duration S] [--out FILE]     (or: deploy/stork golden refresh)
-// It runs the simulator core and feeds the controllers exactly what the replay feeds them: the
+// It runs stork::loop::InProcessLoop (simulator core + the loop's ControllerStack) and, through
+// the loop's sensor hook, feeds the controllers exactly what the replay feeds them: the
 // SensorSample serialised to CDR (fastddsgen's SensorDataPubSubType) and deserialised again, so
-// recording and replay share one code path (ControllerStack below).
+// recording and replay share one tick (stork::loop::ControllerStack).
 #define CATCH_CONFIG_RUNNER
 #include <catch2/catch.hpp>
 
@@ -18,7 +19,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -29,16 +29,11 @@
 #include <sensor_dataPubSubTypes.h>
 
 #include "dds/conversions.h"
-#include "estimator.h"
-#include "estimator_config.h"
 #include "idl.h"
+#include "controller_stack.h"
 #include "in_process_loop.h"
 #include "mcap_reader.h"
 #include "mcap_writer.h"
-#include "planner_config.h"
-#include "sim/simulator.h"
-#include "swing_planner.h"
-#include "whole_body_controller.h"
 
 namespace {
 
@@ -48,73 +43,6 @@ const std::string kConfigDir = std::string(STORK_SOURCE_DIR) + "/deploy/config";
 const std::string kGoldenFile = std::string(STORK_SOURCE_DIR) + "/tests/data/golden/tpmpc_kf.mcap";
 constexpr const char* kSensorTopic = "stork/sensor_data";
 constexpr const char* kCommandTopic = "stork/joint_command";
-
-std::string Join(const std::string& dir, const std::string& file) { return dir + "/" + file; }
-
-/// Estimator (KF) -> planner -> WBC, constructed exactly as stork::loop::InProcessLoop does.
-class ControllerStack {
- public:
-  ControllerStack(const std::string& dir, wbc::Scheme scheme) {
-    estimator::EstimatorFileConfig est = estimator::LoadEstimatorConfig(Join(dir, "estimator.yaml"));
-    model_ = dyn::LoadUrdfModel(est.urdf_path, {kJointNames.begin(), kJointNames.end()});
-    estimator_ = std::make_unique<estimator::Estimator>(est.estimator, model_);
-    wbc::WbcConfig wcfg;
-    if (std::ifstream(Join(dir, "wbc.yaml")).good()) {
-      wcfg = wbc::LoadWbcConfig(Join(dir, "wbc.yaml"));
-    } else {
-      wcfg = wbc::DefaultWbcConfig(sim::LoadSimConfig(Join(dir, "sim.yaml")).urdf_path);
-    }
-    wcfg.scheme = scheme;
-    wbc_ = std::make_unique<wbc::WholeBodyController>(wcfg);
-    if (scheme == wbc::Scheme::kTpmpc) {
-      planner::PlannerConfig pcfg = planner::LoadPlannerConfig(Join(dir, "planner.yaml"));
-      const double side = wcfg.stand.stance == Foot::kLeft ? 1.0 : -1.0;
-      pcfg.tpmpc.stance = wcfg.stand.stance;
-      pcfg.reference.sole_centre_in_foot =
-          Eigen::Vector3d(wcfg.contact.sole_centre_x + wcfg.stand.com_offset.x(),
-                          -side * wcfg.stand.com_offset.y(), -wcfg.contact.sole_depth);
-      pcfg.reference.com_height = wcfg.stand.com_offset.z();
-      planner_ = std::make_unique<planner::SwingPlanner>(pcfg);
-    }
-    estimator_->Reset();
-    wbc_->Reset();
-  }
-
-  /// One tick: SensorData k -> JointCommand k (header.sent_ns = 0, so the output is deterministic).
-  msg::JointCommand Step(const msg::SensorData& in) {
-    SensorSample sample;
-    if (!dds::FromMsg(in, sample, rejections_)) {
-      throw std::runtime_error("recorded SensorData rejected: " + rejections_.last_field);
-    }
-    const estimator::RobotStateEstimate& est = estimator_->Update(sample);
-    const planner::SwingPlanResult* plan = nullptr;
-    wbc::SwingReference ref;
-    if (planner_) {
-      planner::PlannerInput pin;
-      pin.state = est.state;
-      pin.foot_contact = est.foot_contact;
-      pin.com_position = est.com_position;
-      plan = &planner_->Step(pin);
-      if (plan->valid) {
-        ref = loop::SampleSwingPlan(*plan, wbc_->config().plan_lookahead);
-      } else {
-        plan = nullptr;
-      }
-    }
-    const wbc::WbcOutput& out = wbc_->Step(est.state, plan ? &ref : nullptr, !est.valid);
-    msg::JointCommand cmd;
-    dds::ToMsg(out.command, cmd);
-    cmd.header().sent_ns(0);
-    return cmd;
-  }
-
- private:
-  dyn::Model model_;
-  std::unique_ptr<estimator::Estimator> estimator_;
-  std::unique_ptr<planner::SwingPlanner> planner_;
-  std::unique_ptr<wbc::WholeBodyController> wbc_;
-  dds::RejectionCounter rejections_;
-};
 
 template <class PubSub, class Msg>
 bag::Bytes Serialize(const Msg& m) {
@@ -136,13 +64,24 @@ Msg Deserialize(const bag::Bytes& bytes) {
   return m;
 }
 
-/// Records `duration` s of the tpmpc + KF closed loop into `path`. Returns ticks recorded.
-std::uint64_t Refresh(const std::string& path, double duration) {
-  const sim::SimConfig scfg = sim::LoadSimConfig(Join(kConfigDir, "sim.yaml"));
-  sim::Simulator simulator(scfg);
-  simulator.Reset();
-  ControllerStack stack(kConfigDir, wbc::Scheme::kTpmpc);
+/// SensorData k -> JointCommand k through the loop's ControllerStack (the KF), as the replay
+/// sees it: header.sent_ns = 0, so the output is deterministic.
+msg::JointCommand ReplayTick(loop::ControllerStack& stack, const msg::SensorData& in) {
+  SensorSample sample;
+  dds::RejectionCounter rejections;
+  if (!dds::FromMsg(in, sample, rejections)) {
+    throw std::runtime_error("recorded SensorData rejected: " + rejections.last_field);
+  }
+  msg::JointCommand cmd;
+  dds::ToMsg(stack.Step(sample).command, cmd);
+  cmd.header().sent_ns(0);
+  return cmd;
+}
 
+/// Records `duration` s of the tpmpc + KF closed loop (stork::loop::InProcessLoop) into `path`.
+/// Each tick's SensorSample goes through its CDR serialisation before the estimator sees it, so
+/// the controllers get exactly what the replay feeds them. Returns ticks recorded.
+std::uint64_t Refresh(const std::string& path, double duration) {
   bag::McapWriterOptions wopt;
   wopt.library = "stork test_golden_replay --refresh";
   bag::McapWriter writer(path, wopt);
@@ -157,46 +96,53 @@ std::uint64_t Refresh(const std::string& path, double duration) {
   const std::uint16_t c_cmd =
       writer.AddChannel(kCommandTopic, "cdr", s_cmd, {{"dds_type", "stork::msg::JointCommand"}});
 
-  const auto n = static_cast<std::uint64_t>(std::llround(duration / scfg.control_period));
-  std::uint64_t k = 0;
-  for (; k < n; ++k) {
+  loop::LoopOptions opt;
+  opt.config_dir = kConfigDir;
+  opt.scheme = wbc::Scheme::kTpmpc;
+  opt.kalman_filter = true;
+  opt.duration = duration;
+  opt.stop_on_failure = false;
+  bag::Bytes sd_bytes;
+  std::int64_t stamp = 0;
+  opt.sensor_hook = [&](SensorSample& sense) {
     msg::SensorData sd;
-    dds::ToMsg(simulator.Sense(), sd);
+    dds::ToMsg(sense, sd);
     sd.header().sent_ns(0);
-    const bag::Bytes sd_bytes = Serialize<msg::SensorDataPubSubType>(sd);
-    // What the replay will see: the bytes, deserialised.
-    const msg::JointCommand cmd =
-        stack.Step(Deserialize<msg::SensorDataPubSubType, msg::SensorData>(sd_bytes));
-    const bag::Bytes cmd_bytes = Serialize<msg::JointCommandPubSubType>(cmd);
-    const auto stamp = static_cast<std::uint64_t>(sd.header().stamp_ns());
-    writer.Write(c_sensor, static_cast<std::uint32_t>(k), stamp, stamp, sd_bytes.data(),
-                 sd_bytes.size());
-    writer.Write(c_cmd, static_cast<std::uint32_t>(k), stamp, stamp, cmd_bytes.data(),
-                 cmd_bytes.size());
-    TorqueCommand tc;
+    sd_bytes = Serialize<msg::SensorDataPubSubType>(sd);
+    stamp = sd.header().stamp_ns();
+    const auto back = Deserialize<msg::SensorDataPubSubType, msg::SensorData>(sd_bytes);
     dds::RejectionCounter rc;
-    if (!dds::FromMsg(cmd, tc, rc)) throw std::runtime_error("controller produced a bad command");
-    simulator.ApplyCommand(tc);
-    try {
-      simulator.Step();
-    } catch (const std::exception& e) {  // a fall that breaks the integrator ends the recording
-      std::fprintf(stderr, "refresh: simulator stopped at tick %llu: %s\n",
-                   static_cast<unsigned long long>(k), e.what());
-      ++k;
-      break;
-    }
+    if (!dds::FromMsg(back, sense, rc)) throw std::runtime_error("SensorData round trip rejected");
+  };
+  std::uint64_t ticks = 0;
+  opt.tick_hook = [&](std::uint64_t k, const SensorSample&, const wbc::WbcOutput& out) {
+    msg::JointCommand cmd;
+    dds::ToMsg(out.command, cmd);
+    cmd.header().sent_ns(0);
+    const bag::Bytes cmd_bytes = Serialize<msg::JointCommandPubSubType>(cmd);
+    const auto t = static_cast<std::uint64_t>(stamp);
+    writer.Write(c_sensor, static_cast<std::uint32_t>(k), t, t, sd_bytes.data(), sd_bytes.size());
+    writer.Write(c_cmd, static_cast<std::uint32_t>(k), t, t, cmd_bytes.data(), cmd_bytes.size());
+    ticks = k + 1;
+  };
+  loop::InProcessLoop loop(opt);
+  const loop::LoopSummary sum = loop.Run();
+  if (!sum.failure_detail.empty()) {  // a fall that breaks the integrator ends the recording
+    std::fprintf(stderr, "refresh: simulator stopped at tick %llu: %s\n",
+                 static_cast<unsigned long long>(ticks - 1), sum.failure_detail.c_str());
   }
+  const std::string verdict = loop.simulator().verdict().Describe();
+  const double period = loop.sim_config().control_period;
   bag::Metadata meta;
   meta.name = "stork.golden";
   meta.metadata = {{"scheme", "tpmpc"}, {"estimator", "kf"}, {"source", "in-process sim core"},
-                   {"ticks", std::to_string(k)}, {"verdict", simulator.verdict().Describe()}};
+                   {"ticks", std::to_string(ticks)}, {"verdict", verdict}};
   writer.AddMetadata(meta);
   writer.Close();
   std::printf("refresh: wrote %llu ticks (%.3f s) to %s (%llu bytes); verdict: %s\n",
-              static_cast<unsigned long long>(k), static_cast<double>(k) * scfg.control_period,
-              path.c_str(), static_cast<unsigned long long>(writer.file_size()),
-              simulator.verdict().Describe().c_str());
-  return k;
+              static_cast<unsigned long long>(ticks), static_cast<double>(ticks) * period,
+              path.c_str(), static_cast<unsigned long long>(writer.file_size()), verdict.c_str());
+  return ticks;
 }
 
 }  // namespace
@@ -222,13 +168,13 @@ TEST_CASE("golden replay: recorded SensorData reproduce the recorded JointComman
   REQUIRE(sensors.size() >= 500);
   REQUIRE(commands.size() == sensors.size());
 
-  ControllerStack stack(kConfigDir, wbc::Scheme::kTpmpc);
+  loop::ControllerStack stack(kConfigDir, wbc::Scheme::kTpmpc);
   std::size_t mismatches = 0;
   std::size_t first_mismatch = sensors.size();
   double max_diff = 0.0;
   for (std::size_t k = 0; k < sensors.size(); ++k) {
     const auto sd = Deserialize<msg::SensorDataPubSubType, msg::SensorData>(sensors[k]);
-    const msg::JointCommand produced = stack.Step(sd);
+    const msg::JointCommand produced = ReplayTick(stack, sd);
     const auto recorded = Deserialize<msg::JointCommandPubSubType, msg::JointCommand>(commands[k]);
     REQUIRE(produced.header().tick() == recorded.header().tick());
     bool equal = std::memcmp(produced.torque().data(), recorded.torque().data(),
