@@ -34,7 +34,7 @@ STORK_DDS_MSG_TRAITS(RobotState, kRobotStateTopic, Flow::kStream);
 STORK_DDS_MSG_TRAITS(SwingPlan, kSwingPlanTopic, Flow::kStream);
 STORK_DDS_MSG_TRAITS(WbcDiagnostics, kWbcDiagnosticsTopic, Flow::kMonitor);
 STORK_DDS_MSG_TRAITS(Disturbance, kDisturbanceTopic, Flow::kEvent);
-STORK_DDS_MSG_TRAITS(DisturbanceReport, kDisturbanceReportTopic, Flow::kEvent);
+STORK_DDS_MSG_TRAITS(DisturbanceReport, kDisturbanceReportTopic, Flow::kReport);
 
 #undef STORK_DDS_MSG_TRAITS
 

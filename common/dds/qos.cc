@@ -42,6 +42,7 @@ namespace {
 // profile there; in realtime they differ by the coarse deadline alarm (stork_qos.xml).
 std::string Profile(Mode mode, Flow flow, const char* endpoint) {
   if (flow == Flow::kEvent) return std::string("stork_event_") + endpoint;
+  if (flow == Flow::kReport) return std::string("stork_report_") + endpoint;
   const char* family = (flow == Flow::kMonitor && mode == Mode::kRealtime) ? "monitor" : "stream";
   return std::string("stork_") + ModeName(mode) + "_" + family + "_" + endpoint;
 }
@@ -56,7 +57,7 @@ std::vector<std::string> AllProfileNames() {
   std::set<std::string> names;
   for (Mode m : {Mode::kLockstep, Mode::kRealtime}) {
     names.insert(ParticipantProfile(m));
-    for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent}) {
+    for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
       names.insert(WriterProfile(m, f));
       names.insert(ReaderProfile(m, f));
     }

@@ -18,7 +18,9 @@ enum class Mode {
 enum class Flow {
   kStream,   ///< control path, one sample per tick (SensorData, JointCommand, RobotState, SwingPlan)
   kMonitor,  ///< evaluation/diagnostics, one sample per tick (GroundTruth, WbcDiagnostics)
-  kEvent,   ///< rare requests and reports (Disturbance, DisturbanceReport); same in both modes
+  kEvent,   ///< rare requests (Disturbance); volatile; same in both modes
+  kReport,  ///< rare reports (DisturbanceReport); transient-local, so a reader whose writer has
+            ///< not matched it yet still gets the report on matching; same in both modes
 };
 
 /// "lockstep" -> kLockstep, "realtime" -> kRealtime; throws std::invalid_argument otherwise.

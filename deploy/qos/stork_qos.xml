@@ -9,7 +9,8 @@
                                              every sample delivered
     stork_realtime_stream_writer / _reader   per-tick control streams in realtime: newest sample only
     stork_realtime_monitor_writer / _reader  per-tick evaluation streams in realtime (+ 5 ms deadline)
-    stork_event_writer / _reader             disturbance requests and reports (both modes)
+    stork_event_writer / _reader             disturbance requests (both modes, volatile)
+    stork_report_writer / _reader            disturbance reports (both modes, transient-local)
 
   Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
   synchronous publication (no publisher thread hop), WaitSets in the reading thread (set in code,
@@ -179,6 +180,37 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+    </data_reader>
+
+    <!-- Reports (DisturbanceReport): as events, but TRANSIENT_LOCAL. Discovery is asymmetric: a
+         stork-disturb reader can match the simulator's report writer before that writer has
+         matched the reader; a volatile writer then drops the immediate ACCEPTED report (seen in
+         CI). With transient-local the writer sends its last 16 reports on matching; readers keep
+         only the report whose id they asked for. -->
+    <data_writer profile_name="stork_report_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+          <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
+        </reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      </qos>
+    </data_writer>
+
+    <data_reader profile_name="stork_report_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
     </data_reader>

@@ -170,9 +170,10 @@ TEST_CASE("stork-disturb ball --wait against a lockstep sim + hold commander pri
   INFO(disturb.Stderr());
   REQUIRE(rc.has_value());
   CHECK(*rc == 0);
-  // The ACCEPTED report can be lost: the sim's reliable, volatile report writer may not have
-  // matched stork-disturb's reader yet when it answers at once (seen once in CI). The DONE report
-  // comes seconds later and must arrive.
+  // Both reports arrive: the report topic is transient-local (stork_report_* profiles), so the
+  // immediate ACCEPTED is delivered even if the sim's writer matches stork-disturb's reader only
+  // after answering (discovery is asymmetric; a volatile writer lost it once in CI).
+  CHECK(out.find("accepted at") != std::string::npos);
   CHECK(out.find("done at") != std::string::npos);
   CHECK(out.find("impulse") != std::string::npos);
   CHECK(out.find("verdict:") != std::string::npos);
