@@ -58,12 +58,15 @@ struct RuntimeConfig {
   int wait_sensor_readers = 1;          ///< wait for this many SensorData readers before tick 0
   int realtime_max_age_ticks = 3;       ///< realtime: oldest command tick still applied (ZOH) [ticks]
   std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
+  /// realtime safe mode when no usable command arrives: false = PD hold of the joint angles at
+  /// its start (sim.yaml stance kp/kd), true = the core's joint damping
+  bool safe_mode_damping = false;
 };
 
 void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   auto root = stork::config::Section::LoadFile(path);
   root.RejectUnknownKeys({"command_timeout", "strict", "startup_timeout", "wait_ground_truth_readers",
-                          "wait_sensor_readers", "realtime_max_age_ticks", "qos_file"});
+                          "wait_sensor_readers", "realtime_max_age_ticks", "qos_file", "safe_mode"});
   root.Get("command_timeout", rt.command_timeout, stork::config::Positive());
   root.Get("strict", rt.strict);
   root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
@@ -71,6 +74,12 @@ void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   root.Get("wait_sensor_readers", rt.wait_sensor_readers, stork::config::InRange(1, 64));
   root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
   root.Get("qos_file", rt.qos_file);
+  std::string safe = rt.safe_mode_damping ? "damping" : "hold";
+  root.Get("safe_mode", safe);
+  if (safe != "hold" && safe != "damping") {
+    throw std::runtime_error(path + ": safe_mode must be hold or damping, got '" + safe + "'");
+  }
+  rt.safe_mode_damping = safe == "damping";
   if (!rt.qos_file.empty()) rt.qos_file = root.ResolvePath(rt.qos_file);
 }
 
@@ -91,7 +100,12 @@ struct ShellCounters {
   std::uint64_t command_timeouts = 0;   ///< lockstep: no command for the tick within the timeout
   std::uint64_t late_commands = 0;      ///< lockstep: a command for an earlier tick (discarded)
   std::uint64_t future_commands = 0;    ///< lockstep: a command for a later tick (discarded)
-  std::uint64_t missing_ticks = 0;      ///< realtime: ticks with no applicable command (fallback)
+  std::uint64_t missing_ticks = 0;      ///< realtime: ticks with no applicable command (safe mode)
+  std::uint64_t safe_episodes = 0;      ///< realtime: times the safe mode began after a command
+  std::uint64_t max_safe_detect_ticks = 0;  ///< realtime: largest last-command-to-safe-mode gap [ticks]
+  std::uint64_t unusable_commands = 0;  ///< realtime: commands too old (or future) when taken
+  std::uint64_t rejected_logged = 0;    ///< realtime: core rejections (first 10 logged)
+  std::uint64_t resyncs = 0;            ///< realtime: slot clock reset after a stall > 10 slots
   std::uint64_t held_ticks = 0;         ///< realtime: ticks that re-applied the newest command (ZOH)
   std::uint64_t overruns = 0;           ///< realtime: ticks that ended after their wall-clock slot
   /// realtime: ticks whose applied command was computed from SensorData more than
@@ -341,57 +355,132 @@ class SimProcess {
     return kExitOk;
   }
 
+  /// Realtime start: tick 0 is published and its command awaited (bounded by the start-up
+  /// timeout) before the slot clock starts, so the first slots do not run on the safe mode while
+  /// the services take their first, slowest ticks. False if stopped or no command came.
+  bool AwaitFirstCommand() {
+    Publish();  // tick 0
+    const auto until = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<long>(rt_.startup_timeout * 1e3));
+    while (!g_stop && std::chrono::steady_clock::now() < until) {
+      if (!node_.command.WaitTake(command_msg_, std::chrono::milliseconds(100))) {
+        Publish();  // again: a reader may have matched only now (VOLATILE: the first was lost)
+        continue;
+      }
+      RecordLatency(command_msg_, stork::dds::SteadyNowNs());
+      pending_ = command_msg_;
+      have_pending_ = true;
+      return true;
+    }
+    if (!g_stop) spdlog::error("realtime: no JointCommand for tick 0 within {} s", rt_.startup_timeout);
+    return false;
+  }
+
+  /// Safe-mode torque of this tick: a PD hold of the joint angles measured when the safe mode
+  /// began (sim.yaml stance kp/kd, the gains that settle the robot), or joint damping.
+  void ApplySafeMode(std::uint64_t k) {
+    if (rt_.safe_mode_damping) {
+      sim_.ApplyFallback();
+      return;
+    }
+    const stork::SensorSample& s = sim_.Sense();
+    const auto& st = sim_.config().stance;
+    for (int j = 0; j < stork::kNumJoints; ++j) {
+      safe_tau_[static_cast<std::size_t>(j)] =
+          st.kp * (safe_q_[j] - s.joint_position[j]) - st.kd * s.joint_velocity[j];
+    }
+    const auto r = sim_.ApplyCommand(k, safe_tau_.data(), safe_tau_.size());
+    if (!r.accepted()) sim_.ApplyFallback();
+  }
+
+  /// Realtime: 1 kHz slots on absolute CLOCK_MONOTONIC deadlines. Slot k: take the newest command
+  /// (zero-order hold of the last one up to realtime_max_age_ticks old), else the safe mode; step;
+  /// publish the sensors of tick k + 1; then sleep on the command reader until the next slot, so
+  /// commands are timed when they arrive (sensor-to-torque latency).
   int RunRealtime(std::uint64_t max_ticks) {
     const std::int64_t period_ns = static_cast<std::int64_t>(sim_.config().control_period * 1e9 + 0.5);
+    const std::uint64_t max_age = static_cast<std::uint64_t>(rt_.realtime_max_age_ticks);
     latency_ns_.reserve(std::min<std::size_t>(max_ticks > 0 ? max_ticks + 1 : 600'000, kMaxLatencySamples));
+    if (!AwaitFirstCommand()) return g_stop ? kExitOk : kExitFailure;
     std::int64_t slot = stork::dds::SteadyNowNs();
     bool have_hold = false;
+    bool in_safe = false;
     std::uint64_t hold_tick = 0;
+    std::int64_t hold_arrival_ns = 0;
+    int last_writers = node_.command.events().matched;
     command_watch_.Arm(slot);
-    Publish();  // tick 0; each later tick is published right after its step
     while (!g_stop && (max_ticks == 0 || sim_.tick() < max_ticks)) {
       const std::uint64_t k = sim_.tick();
       ServiceDisturbances();
-      // Newest command (zero-order hold): one taken while waiting for this slot, or newer; the
-      // core checks finiteness, size and age.
-      int n = node_.command.TakeLatest(command_msg_);
-      const std::int64_t now = stork::dds::SteadyNowNs();
-      if (n > 0) {
-        RecordLatency(command_msg_, now);  // arrived after the wait below: an upper bound
+      // Newest command: one taken while waiting for this slot, or a newer one.
+      std::int64_t now = stork::dds::SteadyNowNs();
+      bool fresh = false;
+      if (node_.command.TakeLatest(command_msg_) > 0) {
+        RecordLatency(command_msg_, now);  // arrived during the overrun or the wake margin: an upper bound
+        fresh = true;
       } else if (have_pending_) {
         command_msg_ = pending_;
-        n = 1;
+        fresh = true;
       }
       have_pending_ = false;
-      bool applied = false;
-      if (n > 0) {
-        command_watch_.OnSample(command_msg_.header().tick(), command_msg_.header().sent_ns(), now, k);
-        const auto r = sim_.ApplyCommand(command_msg_.header().tick(), command_msg_.torque().data(),
-                                         command_msg_.torque().size());
-        if (r.accepted()) {
+      if (fresh) {
+        const std::uint64_t ct = command_msg_.header().tick();
+        command_watch_.OnSample(ct, command_msg_.header().sent_ns(), now, k);
+        // Only a command newer than the one held replaces it (an older one would be rejected).
+        if (ct <= k && k - ct <= max_age && (!have_hold || ct > hold_tick)) {
           hold_ = command_msg_;
-          hold_tick = command_msg_.header().tick();
+          hold_tick = ct;
+          hold_arrival_ns = now;
           have_hold = true;
-          applied = true;
-        } else {
-          spdlog::warn("tick {}: command for tick {} rejected: {}", k, command_msg_.header().tick(), r.message);
+        } else if (ct > k || k - ct > max_age) {
+          ++counters_.unusable_commands;
         }
       }
-      if (!applied && have_hold && k - hold_tick <= static_cast<std::uint64_t>(rt_.realtime_max_age_ticks)) {
-        ++counters_.held_ticks;
-        Apply(hold_, k);
-        applied = true;
+      const bool usable = have_hold && k - hold_tick <= max_age;
+      bool applied = false;
+      if (usable) {
+        const auto r = sim_.ApplyCommand(hold_tick, hold_.torque().data(), hold_.torque().size());
+        applied = r.accepted();
+        if (!applied && ++counters_.rejected_logged <= 10) {
+          spdlog::warn("tick {}: command for tick {} rejected: {}", k, hold_tick, r.message);
+        }
+        if (applied && hold_tick != k) ++counters_.held_ticks;
+      }
+      if (applied && in_safe) {
+        in_safe = false;
+        spdlog::info("safe mode ended at tick {}: commands resumed (command of tick {})", k, hold_tick);
       }
       if (!applied) {
+        if (!in_safe && have_hold) {
+          // The commander went silent (or sends unusable commands): the safe mode, reported.
+          in_safe = true;
+          ++counters_.safe_episodes;
+          safe_q_ = sim_.Sense().joint_position;
+          const std::uint64_t lag = k - hold_tick;
+          counters_.max_safe_detect_ticks = std::max(counters_.max_safe_detect_ticks, lag);
+          spdlog::warn("safe mode at tick {} ({}): last command of tick {} ({} ticks ago, arrived "
+                       "{:.1f} ms ago)",
+                       k, rt_.safe_mode_damping ? "joint damping" : "PD hold of the current joint angles",
+                       hold_tick, lag, 1e-6 * static_cast<double>(now - hold_arrival_ns));
+        } else if (!in_safe) {
+          in_safe = true;  // no command yet (cannot happen after AwaitFirstCommand)
+          safe_q_ = sim_.Sense().joint_position;
+        }
         ++counters_.missing_ticks;
-        command_watch_.CheckSilence(now);
-        sim_.ApplyFallback();
+        ApplySafeMode(k);
       }
-      // Age of the applied command; after the first command, a fallback tick counts as stale.
+      // Age of the applied command; after the first command, a safe-mode tick counts as stale.
       if (have_hold) {
         const std::uint64_t age = k >= hold_tick ? k - hold_tick : 0;
         if (applied) counters_.max_command_age = std::max(counters_.max_command_age, age);
         if (!applied || age > kStaleCommandTicks) ++counters_.stale_command_ticks;
+      }
+      if (in_safe) command_watch_.CheckSilence(now);
+      const int writers = node_.command.events().matched;
+      if (writers != last_writers) {
+        spdlog::warn("tick {}: JointCommand writers matched {} -> {} (DDS discovery / liveliness)", k,
+                     last_writers, writers);
+        last_writers = writers;
       }
       sim_.Step();
       FinishTick();
@@ -401,7 +490,10 @@ class SimProcess {
       const std::int64_t after = stork::dds::SteadyNowNs();
       if (after > slot) {
         ++counters_.overruns;
-        if (after - slot > 10 * period_ns) slot = after;
+        if (after - slot > 10 * period_ns) {
+          ++counters_.resyncs;
+          slot = after;
+        }
         continue;
       }
       // Until shortly before the slot, sleep on the command reader, so a command's arrival time
@@ -440,7 +532,16 @@ class SimProcess {
     } else {
       std::printf("  missing/held ticks    %llu/%llu\n", static_cast<unsigned long long>(c.missing_ticks),
                   static_cast<unsigned long long>(c.held_ticks));
-      std::printf("  overruns              %llu\n", static_cast<unsigned long long>(c.overruns));
+      std::printf("  safe mode             %llu episodes, %llu ticks (%s), detected at most %llu ticks "
+                  "after the last command\n",
+                  static_cast<unsigned long long>(c.safe_episodes),
+                  static_cast<unsigned long long>(c.missing_ticks),
+                  rt_.safe_mode_damping ? "joint damping" : "PD hold",
+                  static_cast<unsigned long long>(c.max_safe_detect_ticks));
+      std::printf("  unusable commands     %llu (older than %d ticks or from the future when taken)\n",
+                  static_cast<unsigned long long>(c.unusable_commands), rt_.realtime_max_age_ticks);
+      std::printf("  overruns              %llu (clock resynchronised %llu times)\n",
+                  static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.resyncs));
       std::printf("  stale command ticks   %llu (applied command > %d ticks old or none; max age %llu)\n",
                   static_cast<unsigned long long>(c.stale_command_ticks), static_cast<int>(kStaleCommandTicks),
                   static_cast<unsigned long long>(c.max_command_age));
@@ -482,6 +583,8 @@ class SimProcess {
   static constexpr std::uint64_t kSentRing = 256;         ///< SensorData sent_ns kept per tick
   static constexpr std::size_t kMaxLatencySamples = 4'000'000;
   std::array<std::int64_t, kSentRing> sensor_sent_ns_{};
+  stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
+  std::array<double, stork::kNumJoints> safe_tau_{};
   std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]
   stork::msg::Disturbance disturbance_msg_;
   stork::msg::DisturbanceReport report_msg_;
@@ -497,12 +600,13 @@ int DoMain(int argc, char** argv) {
   std::optional<int> wait_truth, wait_sensor;
   std::optional<double> startup_timeout;
   bool strict = false;
+  std::optional<std::string> safe_mode;
   app.add_option("--config", config_path,
                  "simulator config (default: deploy/config/sim.yaml next to the executable's tree, "
                  "else in the source tree)");
   app.add_option("--runtime-config", runtime_path,
                  "process settings YAML: command_timeout, strict, startup_timeout, "
-                 "wait_ground_truth_readers, realtime_max_age_ticks, qos_file");
+                 "wait_ground_truth_readers, realtime_max_age_ticks, qos_file, safe_mode");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
       ->check(stork::cli::NonNegative());
@@ -518,6 +622,10 @@ int DoMain(int argc, char** argv) {
   app.add_option("--startup-timeout", startup_timeout,
                  "seconds to wait for a commander (and GroundTruth readers) before tick 0")
       ->check(stork::cli::Positive());
+  app.add_option("--safe-mode", safe_mode,
+                 "realtime: torque when no usable command arrives: hold (PD hold of the joint "
+                 "angles at its start, default) or damping")
+      ->check(CLI::IsMember({"hold", "damping"}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
@@ -539,6 +647,7 @@ int DoMain(int argc, char** argv) {
     if (wait_truth) rt.wait_ground_truth_readers = *wait_truth;
     if (wait_sensor) rt.wait_sensor_readers = *wait_sensor;
     if (startup_timeout) rt.startup_timeout = *startup_timeout;
+    if (safe_mode) rt.safe_mode_damping = *safe_mode == "damping";
     if (config_path.empty()) config_path = DefaultSimConfigPath();
     if (config_path.empty()) {
       spdlog::warn("no deploy/config/sim.yaml found; using built-in defaults with {}", STORK_URDF);

@@ -75,6 +75,9 @@ struct ShellOptions {
   double stale_ms = 3.0;         ///< realtime: a RobotState older than this on receipt is stale [ms]
   double startup_timeout = 30.0; ///< wait this long for the input writers before announcing [s]
   double settle = 0.25;          ///< after the inputs matched, before creating the command writer [s]
+  /// realtime, tpmpc: a newest SwingPlan older than this many ticks means the planner is gone:
+  /// the wbc-only (hold) reference until a fresh plan arrives [ticks]
+  int plan_max_age_ticks = 10;
 };
 
 struct Counters {
@@ -88,6 +91,9 @@ struct Counters {
   std::uint64_t plan_missing = 0;    ///< lockstep: no SwingPlan for the tick within the timeout
   std::uint64_t plan_discarded = 0;  ///< lockstep: SwingPlan of an earlier tick discarded
   std::uint64_t plan_rejected = 0;   ///< SwingPlan rejected by the conversion
+  std::uint64_t plan_lost = 0;       ///< realtime: episodes of no fresh SwingPlan (wbc-only reference)
+  std::uint64_t plan_lost_ticks = 0; ///< realtime: ticks on the wbc-only reference for that reason
+  std::uint64_t state_silences = 0;  ///< realtime: episodes without RobotState (nothing commanded)
   std::uint64_t published = 0;
   std::uint64_t first_tick = 0, last_tick = 0;
   double max_solve_us = 0.0;
@@ -111,10 +117,24 @@ class WbcProcess {
     spdlog::info("WBC ({}, {}) on DDS domain {}", wbc::ToString(controller_.config().scheme),
                  stork::dds::ModeName(shell_.mode), participant_.domain_id());
     if (!Announce()) return g_stop ? kExitOk : kExitFailure;
+    // Realtime: short waits, so a silent estimator is noticed (and reported) within a few ms.
+    const auto wait = shell_.mode == Mode::kRealtime ? std::chrono::milliseconds(2) : kPoll;
+    bool silent = false;
     while (!g_stop) {
-      if (!state_reader_.WaitTake(state_msg_, kPoll)) {
-        state_watch_.CheckSilence(stork::dds::SteadyNowNs());
+      if (!state_reader_.WaitTake(state_msg_, wait)) {
+        const std::int64_t now = stork::dds::SteadyNowNs();
+        if (state_watch_.CheckSilence(now) && !silent && counters_.states > 0) {
+          silent = true;
+          ++counters_.state_silences;
+          spdlog::warn("no RobotState for more than {:.0f} ms after tick {}: not commanding on stale "
+                       "state (the simulator's safe mode takes over)",
+                       1e-6 * static_cast<double>(state_watch_.limits().max_silence_ns), counters_.last_tick);
+        }
         continue;
+      }
+      if (silent) {
+        silent = false;
+        spdlog::info("RobotState back at tick {}", state_msg_.header().tick());
       }
       if (shell_.mode == Mode::kRealtime) {
         counters_.skipped += static_cast<std::uint64_t>(state_reader_.TakeLatest(state_msg_));
@@ -178,6 +198,22 @@ class WbcProcess {
         Convert();
       }
       if (!have_plan_ || !plan_.valid || plan_tick_ > k) return nullptr;
+      // The planner gone (or far behind): the wbc-only reference, reported once per episode.
+      const bool lost = k - plan_tick_ > static_cast<std::uint64_t>(shell_.plan_max_age_ticks);
+      if (lost != plan_lost_) {
+        plan_lost_ = lost;
+        if (lost) {
+          ++counters_.plan_lost;
+          spdlog::warn("tick {}: newest SwingPlan is of tick {} ({} ticks old): planner lost, "
+                       "wbc-only reference", k, plan_tick_, k - plan_tick_);
+        } else {
+          spdlog::info("tick {}: SwingPlan of tick {} again: planner back, tpmpc reference", k, plan_tick_);
+        }
+      }
+      if (lost) {
+        ++counters_.plan_lost_ticks;
+        return nullptr;
+      }
       const double age = static_cast<double>(k - plan_tick_) * controller_.config().control_period;
       reference_ = stork::loop::SampleSwingPlan(plan_, lookahead + age);
       return &reference_;
@@ -268,8 +304,16 @@ class WbcProcess {
     if (plan_reader_) {
       std::printf("  SwingPlan received    %llu (missing for a tick %llu, discarded %llu, rejected %llu)\n",
                   u(c.plans), u(c.plan_missing), u(c.plan_discarded), u(c.plan_rejected));
+      if (shell_.mode == Mode::kRealtime) {
+        std::printf("  planner lost          %llu episodes, %llu ticks on the wbc-only reference "
+                    "(plan older than %d ticks)\n",
+                    u(c.plan_lost), u(c.plan_lost_ticks), shell_.plan_max_age_ticks);
+      }
     }
     std::printf("  max solve             %.1f us\n", c.max_solve_us);
+    if (shell_.mode == Mode::kRealtime) {
+      std::printf("  RobotState silences   %llu (no command written meanwhile)\n", u(c.state_silences));
+    }
     std::printf("  %s\n", state_watch_.Summary().c_str());
     std::fflush(stdout);
   }
@@ -292,6 +336,7 @@ class WbcProcess {
   stork::planner::SwingPlanResult plan_;
   std::uint64_t plan_tick_ = 0;
   bool have_plan_ = false;
+  bool plan_lost_ = false;
   wbc::SwingReference reference_;
   wbc::StandPhase last_phase_ = wbc::StandPhase::kDoubleSupport;
   stork::dds::RejectionCounter state_rejections_, plan_rejections_;
@@ -315,6 +360,10 @@ int DoMain(int argc, char** argv) {
   app.add_option("--stale-ms", shell.stale_ms,
                  "realtime: a RobotState older than this on receipt gives the safe torque [ms]")
       ->check(stork::cli::Positive())->capture_default_str();
+  app.add_option("--plan-max-age", shell.plan_max_age_ticks,
+                 "realtime, tpmpc: a newest SwingPlan older than this many ticks means the planner "
+                 "is gone: the wbc-only reference meanwhile")
+      ->check(CLI::Range(1, 1000))->capture_default_str();
   app.add_option("--startup-timeout", shell.startup_timeout,
                  "seconds to wait for the RobotState/SwingPlan writers")
       ->check(stork::cli::Positive())->capture_default_str();
