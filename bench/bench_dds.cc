@@ -9,7 +9,9 @@
 // one latency lever at a time (docs/dds.md records the figures).
 
 #include <arpa/inet.h>
+#include <dirent.h>
 #include <netinet/in.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/resource.h>
@@ -18,6 +20,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -87,9 +90,139 @@ void SleepUntil(std::int64_t t_ns) {
   }
 }
 
+// ---- scheduling and per-thread accounting ---------------------------------------------------
+
+/// Scheduling of one process of the benchmark, applied before any thread is created (Fast DDS's
+/// threads inherit the policy and the affinity of the thread that creates them).
+struct Scheduling {
+  int cpu = -1;   ///< pin every thread of the process to this CPU (-1: no pinning)
+  int fifo = 0;   ///< SCHED_FIFO priority (0: the default SCHED_OTHER)
+};
+
+void ApplyScheduling(const Scheduling& s) {
+  if (s.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(s.cpu, &set);
+    if (sched_setaffinity(0, sizeof(set), &set) != 0) throw std::runtime_error("cannot pin to CPU " + std::to_string(s.cpu));
+  }
+  if (s.fifo > 0) {
+    sched_param p{};
+    p.sched_priority = s.fifo;
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
+      throw std::runtime_error("cannot set SCHED_FIFO " + std::to_string(s.fifo) + " (needs CAP_SYS_NICE)");
+    }
+  }
+}
+
+/// Scheduler figures of one thread from /proc (schedstat: on-CPU and run-queue time; status:
+/// context switches). A voluntary switch is a sleep, so it counts the thread's wake-ups.
+struct ThreadTimes {
+  double run_ns = 0, runq_ns = 0, sleeps = 0, preempted = 0;
+};
+
+std::map<int, ThreadTimes> ReadThreads(pid_t pid) {
+  std::map<int, ThreadTimes> out;
+  const std::string dir = "/proc/" + std::to_string(pid) + "/task";
+  DIR* d = opendir(dir.c_str());
+  if (d == nullptr) return out;
+  while (dirent* e = readdir(d)) {
+    if (e->d_name[0] == '.') continue;
+    const int tid = std::atoi(e->d_name);
+    ThreadTimes t;
+    std::ifstream ss(dir + "/" + e->d_name + "/schedstat");
+    ss >> t.run_ns >> t.runq_ns;
+    std::ifstream st(dir + "/" + e->d_name + "/status");
+    std::string key;
+    double v = 0;
+    while (st >> key) {
+      if (key == "voluntary_ctxt_switches:" && st >> v) t.sleeps = v;
+      if (key == "nonvoluntary_ctxt_switches:" && st >> v) t.preempted = v;
+    }
+    out[tid] = t;
+  }
+  closedir(d);
+  return out;
+}
+
+/// Per-thread deltas of the pinging and the echoing process over the measured blocks, to count
+/// what one round trip costs in wake-ups and CPU time (--threads).
+class ThreadAccount {
+ public:
+  void Begin(pid_t ping, pid_t echo) {
+    pids_ = {ping, echo};
+    before_ = {ReadThreads(ping), ReadThreads(echo)};
+  }
+  void End(int round_trips) {
+    for (int p = 0; p < 2; ++p) {
+      for (const auto& [tid, now] : ReadThreads(pids_[p])) {
+        const auto it = before_[p].find(tid);
+        if (it == before_[p].end()) continue;
+        ThreadTimes& sum = total_[p][tid == pids_[p] ? 0 : tid];
+        sum.run_ns += now.run_ns - it->second.run_ns;
+        sum.runq_ns += now.runq_ns - it->second.runq_ns;
+        sum.sleeps += now.sleeps - it->second.sleeps;
+        sum.preempted += now.preempted - it->second.preempted;
+      }
+    }
+    round_trips_ += round_trips;
+  }
+  /// One line per process and per thread that slept at least once per 20 round trips.
+  void Print(const std::string& what) const {
+    if (round_trips_ == 0) return;
+    const double n = round_trips_;
+    std::printf("  %s, per round trip (%d round trips):\n", what.c_str(), round_trips_);
+    const char* role[2] = {"ping", "echo"};
+    for (int p = 0; p < 2; ++p) {
+      ThreadTimes all;
+      for (const auto& [tid, t] : total_[p]) {
+        all.run_ns += t.run_ns;
+        all.sleeps += t.sleeps;
+        all.preempted += t.preempted;
+        all.runq_ns += t.runq_ns;
+      }
+      std::printf("    %s process: %6.1f us CPU, %4.2f sleeps, %4.2f preemptions, %5.1f us runnable-waiting\n",
+                  role[p], all.run_ns / n / 1e3, all.sleeps / n, all.preempted / n, all.runq_ns / n / 1e3);
+      for (const auto& [tid, t] : total_[p]) {
+        if (t.sleeps / n < 0.05) continue;
+        std::printf("      %-14s %6.1f us CPU, %4.2f sleeps, %4.2f preemptions, %5.1f us runnable-waiting\n",
+                    tid == 0 ? "main thread" : ("thread " + std::to_string(tid)).c_str(), t.run_ns / n / 1e3,
+                    t.sleeps / n, t.preempted / n, t.runq_ns / n / 1e3);
+      }
+    }
+  }
+  /// Sleeps (= wake-ups) per round trip over both processes.
+  double WakeUps() const {
+    double s = 0;
+    for (const auto& m : total_) {
+      for (const auto& [tid, t] : m) s += t.sleeps;
+    }
+    return round_trips_ > 0 ? s / round_trips_ : 0.0;
+  }
+  /// On-CPU time per round trip over both processes [us].
+  double CpuUs() const {
+    double s = 0;
+    for (const auto& m : total_) {
+      for (const auto& [tid, t] : m) s += t.run_ns;
+    }
+    return round_trips_ > 0 ? s / round_trips_ / 1e3 : 0.0;
+  }
+
+ private:
+  std::array<pid_t, 2> pids_{};
+  std::array<std::map<int, ThreadTimes>, 2> before_;
+  std::array<std::map<int, ThreadTimes>, 2> total_;  // tid 0 = the process's main thread
+  int round_trips_ = 0;
+};
+
 // ---- child processes ------------------------------------------------------------------------
 
-pid_t SpawnSelf(const std::vector<std::string>& args) {
+Scheduling g_echo_sched;      // passed to every echo process
+bool g_count_threads = false;  // --threads
+
+pid_t SpawnSelf(std::vector<std::string> args) {
+  args.insert(args.end(), {"--cpu-echo", std::to_string(g_echo_sched.cpu), "--fifo",
+                           std::to_string(g_echo_sched.fifo)});
   std::vector<char*> argv;
   static std::string self = [] {
     char buf[4096];
@@ -180,6 +313,7 @@ class UdpPinger {
 
   /// `n` round trips at 1 kHz; appends the RTTs [us] of the ones after `skip`.
   void Block(int n, int skip, std::vector<double>& rtt, std::size_t& lost) {
+    if (g_count_threads) account_.Begin(getpid(), child_);
     std::int64_t next = stork::dds::SteadyNowNs();
     for (int i = 0; i < n && !g_stop; ++i, ++seq_) {
       next += 1'000'000;
@@ -199,9 +333,13 @@ class UdpPinger {
         rtt.push_back((t1 - t0) / 1e3);
       }
     }
+    if (g_count_threads) account_.End(n);
   }
+  const ThreadAccount& account() const { return account_; }
+  void ResetAccount() { account_ = ThreadAccount(); }
 
  private:
+  ThreadAccount account_;
   int fd_ = -1;
   pid_t child_ = -1;
   sockaddr_in peer_{};
@@ -222,6 +360,10 @@ struct Variant {
   std::string extra_writer_qos;   // more writer <qos> XML (deadline, liveliness)
   std::string extra_reader_qos;   // more reader <qos> XML
   stork::dds::ReaderWake wake = stork::dds::ReaderWake::kWaitSet;  // how the reading thread sleeps
+  // what the reader does with Fast DDS's delivery thread (readers created through dds::Reader; the
+  // listener variants' raw readers always inherit)
+  // (nullopt: the product's default, DefaultDeliveryThread())
+  std::optional<stork::dds::DeliveryThread> delivery = stork::dds::DeliveryThread::kInherit;
 };
 
 // The deadline and liveliness settings of stork_realtime_stream_*, to measure their cost.
@@ -250,9 +392,11 @@ const std::vector<Variant>& LeverVariants() {
       {"all_levers-datasharing", "BEST_EFFORT", "SYNCHRONOUS", "OFF", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
       {"all_levers+deadline", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kDeadline5ms, kDeadline5ms, stork::dds::ReaderWake::kWaitSet},
       {"all_levers+liveliness", "BEST_EFFORT", "SYNCHRONOUS", "AUTOMATIC", true, false, kLivelinessW, kLivelinessR, stork::dds::ReaderWake::kWaitSet},
-      {"stork_waitset_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kWaitSet},
-      {"stork_condition_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kCondition},
-      {"stork", "", "", "", true, false, "", "", stork::dds::ReaderWake::kAuto},
+      {"stork_waitset_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kWaitSet, std::nullopt},
+      {"stork_condition_wake", "", "", "", true, false, "", "", stork::dds::ReaderWake::kCondition, std::nullopt},
+      {"stork_batch_delivery", "", "", "", true, false, "", "", stork::dds::ReaderWake::kAuto,
+       stork::dds::DeliveryThread::kNoWakeupPreemption},
+      {"stork", "", "", "", true, false, "", "", stork::dds::ReaderWake::kAuto, std::nullopt},
   };
   return v;
 }
@@ -312,7 +456,7 @@ class Endpoint {
       const std::optional<std::string> profile =
           stork ? std::nullopt : std::optional<std::string>("bench_" + v.name + "_reader");
       reader_ = std::make_unique<stork::dds::Reader<stork::msg::SensorData>>(*participant_, in_topic,
-                                                                             profile, v.wake);
+                                                                             profile, v.wake, v.delivery);
     } else if (v.fastdds_defaults) {
       fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
       q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
@@ -455,6 +599,7 @@ class DdsPinger {
   }
 
   void Block(int n, int skip, std::vector<double>& rtt, std::size_t& lost) {
+    if (g_count_threads) account_.Begin(getpid(), child_);
     std::int64_t next = stork::dds::SteadyNowNs();
     for (int i = 0; i < n && !g_stop; ++i, ++seq_) {
       next += 1'000'000;
@@ -476,9 +621,13 @@ class DdsPinger {
         rtt.push_back((t1 - t0) / 1e3);
       }
     }
+    if (g_count_threads) account_.End(n);
   }
+  const ThreadAccount& account() const { return account_; }
+  void ResetAccount() { account_ = ThreadAccount(); }
 
  private:
+  ThreadAccount account_;
   pid_t child_;
   std::unique_ptr<Endpoint> ep_;
   stork::msg::SensorData ping_, pong_;
@@ -499,10 +648,16 @@ Stats Interleaved(UdpPinger& udp, const std::vector<std::string>& variants, int 
   std::vector<std::size_t> dl(variants.size(), 0);
   udp.Block(warmup, warmup, u, ul);
   for (std::size_t i = 0; i < dds.size(); ++i) dds[i]->Block(warmup, warmup, d[i], dl[i]);
+  udp.ResetAccount();
+  for (auto& p : dds) p->ResetAccount();
   for (int done = 0; done < samples && !g_stop; done += kBlock) {
     const int n = std::min(kBlock, samples - done);
     udp.Block(n + 5, 5, u, ul);  // the first few after a switch are discarded
     for (std::size_t i = 0; i < dds.size(); ++i) dds[i]->Block(n + 5, 5, d[i], dl[i]);
+  }
+  if (g_count_threads) {
+    udp.account().Print("raw UDP");
+    for (std::size_t i = 0; i < dds.size(); ++i) dds[i]->account().Print("Fast DDS, " + variants[i]);
   }
   dds_stats.clear();
   for (std::size_t i = 0; i < dds.size(); ++i) dds_stats.push_back(Summarise(std::move(d[i]), dl[i]));
@@ -530,6 +685,21 @@ int main(int argc, char** argv) {
   app.add_flag("--levers", levers, "also measure each latency lever alone (docs/dds.md)");
   std::string only;
   app.add_option("--lever", only, "also measure only this lever variant");
+  // Default: both processes (DDS and UDP alike) SCHED_FIFO 50 on the last CPU, as Stork's services
+  // run under `deploy/stork up --rt auto` (docs/dds.md "Scheduling"); --normal: neither.
+  Scheduling ping_sched{static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN)) - 1, 50};
+  bool normal = false;
+  app.add_flag("--normal", normal, "SCHED_OTHER and no pinning for every process (overrides the below)");
+  app.add_option("--cpu-ping", ping_sched.cpu, "pin the pinging process to this CPU (-1: not pinned)");
+  g_echo_sched.cpu = ping_sched.cpu;
+  app.add_option("--cpu-echo", g_echo_sched.cpu, "pin the echo processes to this CPU (-1: not pinned)");
+  app.add_option("--fifo", ping_sched.fifo, "SCHED_FIFO priority of every process (0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99));
+  int fifo_echo = -1;
+  app.add_option("--fifo-echo", fifo_echo, "SCHED_FIFO priority of the echo processes (default: --fifo)")
+      ->check(CLI::Range(0, 99));
+  app.add_flag("--threads", g_count_threads,
+               "print CPU time, sleeps (wake-ups) and preemptions per round trip, per thread (/proc)");
   app.add_option("--role", role, "internal: ping | dds-echo | udp-echo")->group("");
   app.add_option("--variant", variant, "internal: DDS variant of an echo")->group("");
   app.add_option("--port", port, "internal: UDP port of the pinger")->group("");
@@ -539,7 +709,20 @@ int main(int argc, char** argv) {
   signal(SIGTERM, OnSignal);
   signal(SIGINT, OnSignal);
   stork::log::Init("bench_dds", "warn");
+  if (normal) ping_sched = g_echo_sched = Scheduling{};
+  if (role == "ping" && ping_sched.fifo > 0) {
+    sched_param p{};
+    p.sched_priority = ping_sched.fifo;
+    if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
+      std::fprintf(stderr, "bench_dds: SCHED_FIFO not permitted here; every process runs SCHED_OTHER\n");
+      ping_sched.fifo = 0;
+      fifo_echo = 0;
+    }
+  }
+  if (role == "ping") g_echo_sched.fifo = fifo_echo >= 0 ? fifo_echo : ping_sched.fifo;
   try {
+    if (role != "ping") g_echo_sched.fifo = ping_sched.fifo;  // an echo gets its priority as --fifo
+    ApplyScheduling(role == "ping" ? ping_sched : g_echo_sched);
     if (role == "udp-echo") return UdpEcho(port, size);
     if (role == "dds-echo") {
       const int rc = DdsEcho(variant);
@@ -551,6 +734,11 @@ int main(int argc, char** argv) {
     const std::size_t msg_size = stork::msg::SensorData::getCdrSerializedSize(probe) + 4;  // + encapsulation
     std::printf("round trip of a %zu-byte SensorData between two processes, %d samples at 1 kHz\n",
                 msg_size, samples);
+    std::printf("scheduling: ping %s, CPU %s; echo %s, CPU %s (the same for UDP and DDS)\n",
+                ping_sched.fifo > 0 ? ("SCHED_FIFO " + std::to_string(ping_sched.fifo)).c_str() : "SCHED_OTHER",
+                ping_sched.cpu >= 0 ? std::to_string(ping_sched.cpu).c_str() : "any",
+                g_echo_sched.fifo > 0 ? ("SCHED_FIFO " + std::to_string(g_echo_sched.fifo)).c_str() : "SCHED_OTHER",
+                g_echo_sched.cpu >= 0 ? std::to_string(g_echo_sched.cpu).c_str() : "any");
     UdpPinger udp_pinger(msg_size);
     std::vector<std::string> variants = {"stork"};
     for (const auto& v : LeverVariants()) {
@@ -565,7 +753,8 @@ int main(int argc, char** argv) {
 
     std::map<std::string, double> figures = {
         {"dds_rtt_us_p50", dds.p50}, {"dds_rtt_us_p99", dds.p99}, {"udp_rtt_us_p50", udp.p50},
-        {"udp_rtt_us_p99", udp.p99}, {"dds_udp_rtt_ratio_p50", dds.p50 / udp.p50}};
+        {"udp_rtt_us_p99", udp.p99}, {"dds_udp_rtt_ratio_p50", dds.p50 / udp.p50},
+        {"dds_rtt_sched_fifo_priority", ping_sched.fifo}, {"dds_rtt_same_cpu", ping_sched.cpu >= 0 && ping_sched.cpu == g_echo_sched.cpu ? 1.0 : 0.0}};
     for (std::size_t i = 1; i < variants.size(); ++i) {
       const Stats& vd = all[i];
       Print("Fast DDS, " + variants[i], vd);

@@ -3,6 +3,7 @@
 # event counting, the staleness watchdog and the shared message <-> core-type conversions.
 add_library(stork_dds STATIC
   qos.cc
+  delivery_thread.cc
   events.cc
   participant.cc
   security.cc

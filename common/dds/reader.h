@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/core/condition/WaitSet.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -15,6 +16,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 
+#include "dds/delivery_thread.h"
 #include "dds/events.h"
 #include "dds/participant.h"
 
@@ -36,10 +38,14 @@ template <typename Msg>
 class Reader : private DataHook {
  public:
   /// Creates the reader on `topic` from `profile` (default: ReaderProfile(participant mode, the
-  /// message's flow)). Throws std::runtime_error if the profile is unknown or creation fails.
+  /// message's flow)); `delivery` (default: DefaultDeliveryThread()) is applied to the thread Fast
+  /// DDS creates with a data-sharing reader (delivery_thread.h). Create readers in one thread at a
+  /// time (the new thread is found as the one that appeared during creation). Throws
+  /// std::runtime_error if the profile is unknown or creation fails.
   explicit Reader(Participant& participant, const std::string& topic = MsgTraits<Msg>::kTopic,
                   std::optional<std::string> profile = std::nullopt,
-                  ReaderWake wake = ReaderWake::kAuto)
+                  ReaderWake wake = ReaderWake::kAuto,
+                  std::optional<DeliveryThread> delivery = std::nullopt)
       : subscriber_(participant.subscriber()),
         wake_(Resolve(wake, participant.mode())),
         events_(topic + " reader", wake_ != ReaderWake::kWaitSet,
@@ -47,11 +53,14 @@ class Reader : private DataHook {
     namespace fdds = eprosima::fastdds::dds;
     const std::string name =
         profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow));
-    reader_ = subscriber_->create_datareader_with_profile(participant.GetTopic<Msg>(topic), name,
-                                                          &events_, events_.Mask());
+    fdds::Topic* dds_topic = participant.GetTopic<Msg>(topic);
+    const std::vector<int> threads_before = ProcessThreadIds();
+    reader_ = subscriber_->create_datareader_with_profile(dds_topic, name, &events_, events_.Mask());
     if (reader_ == nullptr) {
       throw std::runtime_error("cannot create DataReader on " + topic + " from profile " + name);
     }
+    delivery_threads_changed_ = ApplyDeliveryThreadPolicy(delivery.value_or(DefaultDeliveryThread()),
+                                                          threads_before, ProcessThreadIds());
     unread_ = reader_->create_readcondition(fdds::NOT_READ_SAMPLE_STATE, fdds::ANY_VIEW_STATE,
                                             fdds::ANY_INSTANCE_STATE);
     if (unread_ == nullptr) throw std::runtime_error("cannot create ReadCondition on " + topic);
@@ -111,6 +120,8 @@ class Reader : private DataHook {
   }
   EventCounts events() const { return events_.counts(); }
   ReaderWake wake() const { return wake_; }
+  /// How many threads created with this reader were given the DeliveryThread policy.
+  int delivery_threads_changed() const { return delivery_threads_changed_; }
   eprosima::fastdds::dds::DataReader* get() const { return reader_; }
 
  private:
@@ -143,6 +154,7 @@ class Reader : private DataHook {
   ReaderWake wake_;
   ReaderEvents events_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  int delivery_threads_changed_ = 0;
   eprosima::fastdds::dds::ReadCondition* unread_ = nullptr;
   eprosima::fastdds::dds::WaitSet waitset_;
   Msg scratch_;  // used by the delivery thread (hand-off) or the reading thread (others), never both

@@ -1,12 +1,19 @@
 // Unit tests of common/dds: QoS profiles, typed wait-for-sample, watchdog, conversions.
 
+#include <sched.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -15,6 +22,7 @@
 
 #include "dds/clock.h"
 #include "dds/conversions.h"
+#include "dds/delivery_thread.h"
 #include "dds/participant.h"
 #include "dds/qos.h"
 #include "dds/reader.h"
@@ -172,6 +180,90 @@ TEST_CASE("wait-for-sample times out when nothing is published and returns a pub
     CHECK(n >= 1);
     CHECK(got.header().tick() == 2u);
   }
+}
+
+TEST_CASE("delivery-thread policy: on request, new threads of a SCHED_OTHER creator get SCHED_BATCH",
+          "[unit][dds]") {
+  using stork::dds::DeliveryThread;
+  REQUIRE(sched_getscheduler(0) == SCHED_OTHER);
+  // A thread of our own that appears between two snapshots, as Fast DDS's listener does.
+  std::mutex m;
+  std::condition_variable cv;
+  bool quit = false;
+  int tid = 0;
+  const auto before = stork::dds::ProcessThreadIds();
+  std::thread t([&] {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      tid = static_cast<int>(syscall(SYS_gettid));
+    }
+    cv.notify_all();
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return quit; });
+  });
+  {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return tid != 0; });
+  }
+  const auto after = stork::dds::ProcessThreadIds();
+  CHECK(std::find(before.begin(), before.end(), tid) == before.end());
+  REQUIRE(std::find(after.begin(), after.end(), tid) != after.end());
+  CHECK(stork::dds::ApplyDeliveryThreadPolicy(DeliveryThread::kInherit, before, after) == 0);
+  CHECK(stork::dds::ThreadSchedulingPolicy(tid) == SCHED_OTHER);
+  CHECK(stork::dds::ApplyDeliveryThreadPolicy(DeliveryThread::kNoWakeupPreemption, before, after) == 1);
+  CHECK(stork::dds::ThreadSchedulingPolicy(tid) == SCHED_BATCH);
+  CHECK(stork::dds::ThreadSchedulingPolicy(static_cast<int>(syscall(SYS_gettid))) == SCHED_OTHER);
+  // Threads that existed before are never touched, and a thread set already is left alone.
+  CHECK(stork::dds::ApplyDeliveryThreadPolicy(DeliveryThread::kNoWakeupPreemption, after, after) == 0);
+  CHECK(stork::dds::ApplyDeliveryThreadPolicy(DeliveryThread::kNoWakeupPreemption, before, after) == 0);
+  // The default and its override.
+  const char* saved_env = std::getenv("STORK_DDS_DELIVERY_THREAD");
+  const std::string saved = saved_env != nullptr ? saved_env : "";
+  unsetenv("STORK_DDS_DELIVERY_THREAD");
+  CHECK(stork::dds::DefaultDeliveryThread() == DeliveryThread::kInherit);
+  setenv("STORK_DDS_DELIVERY_THREAD", "inherit", 1);
+  CHECK(stork::dds::DefaultDeliveryThread() == DeliveryThread::kInherit);
+  setenv("STORK_DDS_DELIVERY_THREAD", "no-wakeup-preemption", 1);
+  CHECK(stork::dds::DefaultDeliveryThread() == DeliveryThread::kNoWakeupPreemption);
+  setenv("STORK_DDS_DELIVERY_THREAD", "batch", 1);
+  CHECK_THROWS_WITH(stork::dds::DefaultDeliveryThread(), Catch::Contains("STORK_DDS_DELIVERY_THREAD"));
+  unsetenv("STORK_DDS_DELIVERY_THREAD");
+  if (saved_env != nullptr) setenv("STORK_DDS_DELIVERY_THREAD", saved.c_str(), 1);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    quit = true;
+  }
+  cv.notify_all();
+  t.join();
+
+  // A real data-sharing reader: its delivery thread gets the policy (or keeps ours with kInherit),
+  // and samples still arrive.
+  stork::dds::Participant p(Options(stork::dds::Mode::kRealtime));
+  const std::string topic = "stork/test_delivery_thread";
+  auto batch_threads = [](const std::vector<int>& ids) {
+    int n = 0;
+    for (const int id : ids) n += stork::dds::ThreadSchedulingPolicy(id) == SCHED_BATCH ? 1 : 0;
+    return n;
+  };
+  const int batch_before = batch_threads(stork::dds::ProcessThreadIds());
+  stork::dds::Reader<stork::msg::SensorData> inherit(p, topic, std::nullopt, stork::dds::ReaderWake::kAuto,
+                                                     DeliveryThread::kInherit);
+  CHECK(inherit.delivery_threads_changed() == 0);
+  CHECK(batch_threads(stork::dds::ProcessThreadIds()) == batch_before);
+  stork::dds::Reader<stork::msg::SensorData> reader(p, topic, std::nullopt, stork::dds::ReaderWake::kAuto,
+                                                    DeliveryThread::kNoWakeupPreemption);
+  CHECK(reader.delivery_threads_changed() >= 1);
+  CHECK(batch_threads(stork::dds::ProcessThreadIds()) == batch_before + reader.delivery_threads_changed());
+  stork::dds::Writer<stork::msg::SensorData> writer(p, topic);
+  REQUIRE(writer.WaitMatched(2, 5000ms));
+  stork::msg::SensorData sent, got;
+  sent.header().tick(77);
+  sent.imu().orientation().w(1.0);
+  REQUIRE(writer.Write(sent));
+  REQUIRE(reader.WaitTake(got, 2000ms));
+  CHECK(got.header().tick() == 77u);
+  REQUIRE(inherit.WaitTake(got, 2000ms));
+  CHECK(got.header().tick() == 77u);
 }
 
 TEST_CASE("the staleness watchdog counts late, stale, gaps and silences", "[unit][dds]") {
