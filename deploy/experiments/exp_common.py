@@ -59,6 +59,8 @@ class Progress:
 
 def run_json(cmd, json_path, progress, label):
     """Runs one in-process loop; returns its JSON summary (dict) with 'wall_cmd_s' added."""
+    if os.path.exists(json_path):  # never read a previous run's summary
+        os.remove(json_path)
     t0 = time.monotonic()
     p = subprocess.run(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     wall = time.monotonic() - t0

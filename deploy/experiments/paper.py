@@ -20,8 +20,8 @@ PAPER_SURVIVES = {("tpmpc", 9.0): True, ("wbc-only", 9.0): True, ("tpmpc", 11.0)
                   ("tpmpc", 3.2): True, ("wbc-only", 3.2): False}
 HIT_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.0"))      # ball release [s]; contact ~0.5 s later; the hold starts ~3.0 s
 DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))     # contact + 3 s recovery window + margin
-BISECT_STEPS = int(os.environ.get("STORK_EXP_BISECT_STEPS", "6"))
-BISECT_RANGE = {"front": (1.0, 25.0), "side": (0.25, 8.0)}        # [kg]
+BISECT_STEPS = int(os.environ.get("STORK_EXP_BISECT_STEPS", "7"))
+BISECT_RANGE = {"front": (3.0, 6.0), "side": (0.25, 3.0)}  # [kg]; 7 steps: 0.023 kg and 0.021 kg resolution
 FIG_WINDOW = 2.5  # seconds of trace shown from the release
 
 

@@ -110,8 +110,9 @@ def _save(fig, out, name, cap):
     return name, cap
 
 
-def survival_map(out, direction, runs, bound_Ns, forces, durations):
-    """Force x duration survival map per scheme, with the capture-point bound F T = J_max."""
+def survival_map(out, direction, runs, bound_Ns, forces, durations, static_N=None):
+    """Force x duration survival map per scheme, with the capture-point bound F T = J_max (and the
+    static-lean force bound F = m g d / z_CoM, if given)."""
     fig, axs = plt.subplots(1, 2, figsize=(10, 4.2), sharey=True)
     for a, s in zip(axs, ("tpmpc", "wbc-only")):
         for r in runs:
@@ -127,15 +128,27 @@ def survival_map(out, direction, runs, bound_Ns, forces, durations):
             ts = [min(durations) * 0.8 + i * (max(durations) * 1.2 - min(durations) * 0.8) / 100 for i in range(101)]
             a.plot(ts, [bound_Ns / t for t in ts], "k--",
                    label=f"capture-point bound F T = {bound_Ns:.1f} N s")
-            a.legend(fontsize=8)
+            if static_N:
+                a.axhline(static_N, color="gray", linestyle=":",
+                          label=f"static lean bound F = m g d / z = {static_N:.0f} N")
         a.set_xscale("log")
         a.set_yscale("log")
+        a.set_xlim(min(durations) * 0.75, max(durations) * 1.35)
         a.set_ylim(min(forces) * 0.7, max(forces) * 1.4)
+        a.set_xticks(durations)
+        a.set_xticklabels([f"{t:g}" for t in durations])
+        a.set_xticks([], minor=True)
+        a.set_yticks(forces)
+        a.set_yticklabels([f"{f:g}" for f in forces])
+        a.set_yticks([], minor=True)
         a.set_xlabel("push duration [s]")
         a.set_title(f"{STYLE[s]['label']}: o survived, x failed", fontsize=9)
         a.grid(True, which="both", alpha=0.3)
     axs[0].set_ylabel("push force [N]")
+    handles, labels = axs[0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8)
     cap = f"Push survival map, {'frontal' if direction == 'front' else 'side'} push on the torso (labels: impulse [N s])"
     fig.suptitle(cap, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     return _save(fig, out, f"push_survival_{direction}.png", cap)

@@ -3,6 +3,7 @@
 ground, like the ball), from the front (-x) and the side (-y), both schemes, in the in-process loop
 (build/bin/stork-exp-push). A survival map per direction with the capture-point bound, summary.json
 and report.md in results/push/ (docs/experiments.md)."""
+import argparse
 import os
 import sys
 import time
@@ -11,17 +12,56 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import exp_common as ec  # noqa: E402
 
 SCHEMES = ["tpmpc", "wbc-only"]
-DURATIONS = [0.05, 0.1, 0.2, 0.4]                      # [s]
-FORCES = {"front": [25.0, 50.0, 100.0, 200.0, 400.0],  # [N]; impulses 1.25 .. 160 N s
-          "side": [10.0, 25.0, 50.0, 100.0, 200.0]}    # [N]; impulses 0.5 .. 80 N s
-PUSH_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.5"))   # push start [s] (the hold starts ~3.0 s)
-DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))    # push + 3 s recovery + margin
-if os.environ.get("STORK_EXP_QUICK"):  # development: 2 x 2 grid
-    DURATIONS = DURATIONS[1:3]
-    FORCES = {k: v[1:3] for k, v in FORCES.items()}
+# Default grid (docs/experiments.md): 6 forces x 4 durations per direction and scheme, 96 runs,
+# spanning the capture-point bounds (front ~20 N s / ~81 N static, side ~9 N s / ~37 N static).
+DURATIONS = [0.05, 0.1, 0.2, 0.4]                                    # [s]
+FORCES = {"front": [50.0, 100.0, 150.0, 200.0, 300.0, 400.0],        # [N]; impulses 2.5 .. 160 N s
+          "side": [20.0, 40.0, 60.0, 100.0, 150.0, 200.0]}           # [N]; impulses 1 .. 80 N s
+PUSH_TIME = 3.0   # push start [s]: the one-foot stance starts at ~1.8 s, the TP-MPC plan is active
+DURATION = 6.6    # push start + longest push + the simulator's 3 s recovery window + margin
 
 
-def main():
+def floats(text):
+    try:
+        v = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: '{text}'")
+    if not v or any(x <= 0 for x in v):
+        raise argparse.ArgumentTypeError(f"needs positive numbers: '{text}'")
+    return v
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="deploy/stork experiment push",
+                                 description="force x duration grid of torso pushes, both schemes")
+    ap.add_argument("--forces-front", type=floats, default=FORCES["front"], metavar="F1,F2,..",
+                    help="frontal push forces [N] (default %(default)s)")
+    ap.add_argument("--forces-side", type=floats, default=FORCES["side"], metavar="F1,F2,..",
+                    help="side push forces [N] (default %(default)s)")
+    ap.add_argument("--durations", type=floats, default=DURATIONS, metavar="T1,T2,..",
+                    help="push durations [s] (default %(default)s)")
+    ap.add_argument("--push-time", type=float,
+                    default=float(os.environ.get("STORK_EXP_HIT_TIME", PUSH_TIME)),
+                    help="push start [s] (default %(default)s; env STORK_EXP_HIT_TIME)")
+    ap.add_argument("--duration", type=float,
+                    default=float(os.environ.get("STORK_EXP_DURATION", DURATION)),
+                    help="simulated time per run [s] (default %(default)s; env STORK_EXP_DURATION)")
+    ap.add_argument("--quick", action="store_true", default=bool(os.environ.get("STORK_EXP_QUICK")),
+                    help="development: the middle 2 x 2 of the grid")
+    a = ap.parse_args(argv)
+    if a.push_time < 0 or a.duration <= a.push_time + max(a.durations):
+        ap.error(f"--duration ({a.duration}) must exceed --push-time ({a.push_time}) + the longest push")
+    if a.quick:
+        a.durations = a.durations[1:3] or a.durations
+        a.forces_front = a.forces_front[2:4] or a.forces_front
+        a.forces_side = a.forces_side[2:4] or a.forces_side
+    return a
+
+
+def main(argv=None):
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    FORCES = {"front": args.forces_front, "side": args.forces_side}
+    DURATIONS, PUSH_TIME, DURATION = args.durations, args.push_time, args.duration
     out = os.path.join(os.environ.get("STORK_RESULTS_DIR", os.path.join(ec.ROOT, "results")), "push")
     runs_dir = os.path.join(out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
@@ -54,13 +94,13 @@ def main():
                "duration_s": DURATION, "wall_s": wall, "workers": ec.WORKERS,
                "capture_point_bound": bounds, "runs": runs, "limits": limits}
     ec.write_json(os.path.join(out, "summary.json"), summary)
-    figs = []
-    try:
-        import plots
-        for d in ("front", "side"):
-            figs.append(plots.survival_map(out, d, runs, bounds[d]["impulse_bound_Ns"], FORCES[d], DURATIONS))
-    except Exception as e:
-        sys.stderr.write(f"push: plotting failed: {e}\n")
+    for d, b in bounds.items():
+        b["static_force_bound_N"] = ec.ROBOT_MASS * ec.G * b["d_m"] / b["z_com_m"]
+    summary["grid"] = {"forces_N": FORCES, "durations_s": DURATIONS}
+    ec.write_json(os.path.join(out, "summary.json"), summary)
+    import plots
+    figs = [plots.survival_map(out, d, runs, bounds[d]["impulse_bound_Ns"], FORCES[d], DURATIONS,
+                               bounds[d]["static_force_bound_N"]) for d in ("front", "side")]
     L = ["# Push survival maps\n",
          f"Generated by `deploy/stork experiment push` in {wall:.0f} s ({ec.WORKERS} workers), estimator "
          f"`{ec.ESTIMATOR}`, push on the torso at 0.8 m height starting at t = {PUSH_TIME} s, runs of {DURATION} s.\n",
@@ -77,7 +117,7 @@ def main():
         L.append(f"- {d}: z_CoM {b['z_com_m']:.2f} m, d {b['d_m']:.3f} m, omega {b['omega_per_s']:.2f} 1/s, "
                  f"v_max {b['v_max_mps']:.3f} m/s, impulse bound {b['impulse_bound_Ns']:.2f} N s "
                  "(an impulsive push; long pushes are bounded by the force instead: F_max = m g d / z_CoM = "
-                 f"{ec.ROBOT_MASS * ec.G * b['d_m'] / b['z_com_m']:.0f} N for a static lean)")
+                 f"{b['static_force_bound_N']:.0f} N for a static lean)")
     L.append("\n## Limits\n")
     for lim in limits:
         L.append(f"- {lim['scheme']} {lim['direction']}: largest survived impulse "
