@@ -1,12 +1,16 @@
 // DDS round-trip latency between two processes with Stork's realtime QoS, against a raw UDP socket
 // ping-pong on loopback measured in the same run.
 //
-//   bench_dds [--json FILE] [--samples N] [--levers]
+//   bench_dds [--json FILE] [--samples N] [--levers | --lever NAME] [--threads]
+//             [--normal] [--fifo P] [--fifo-echo P] [--cpu-ping C] [--cpu-echo C]
 //
 // The parent process pings at 1 kHz (absolute-time sleeps) and a child process (this binary,
 // fork/exec'd in an echo role) sends every message straight back. The message is a SensorData
 // (the largest per-tick message of the control loop). --levers also measures Fast DDS variants,
-// one latency lever at a time (docs/dds.md records the figures).
+// one latency lever at a time (docs/dds.md records the figures). By default every process, UDP and
+// DDS alike, runs SCHED_FIFO 50 on the last CPU (as the services run under deploy/stork --rt auto);
+// --normal runs them SCHED_OTHER, unpinned. --threads prints per-thread CPU time, sleeps (wake-ups)
+// and preemptions per round trip of both processes.
 
 #include <arpa/inet.h>
 #include <dirent.h>

@@ -1,19 +1,28 @@
-// bench_planner: TP-MPC solve time (services/planner/tpmpc.h) over an impact scenario.
+// bench_planner: TP-MPC solve time (services/planner/tpmpc.h) over recorded ball-impact scenarios.
 //
-// Until a recorded full-robot impact scenario exists, the scenario is the closed loop of the
-// three-particle model itself at 1 kHz (u_0 applied each tick): the one-foot hold of
-// deploy/config/planner.yaml, a ball-like impulse on the torso at t = 0.5 s (a constant force over
-// 10 ms), 3 s in all. The solve time is SwingPlanResult::solve_time_us: building g and the bounds,
-// the QP solve and the rollout, i.e. everything Plan() does (wall time). Like a real-time
-// controller thread the benchmark runs under SCHED_FIFO with its memory locked when it may
-// (--no-realtime to not try); on 2 shared cores the tail is otherwise other processes' time.
+// 1. Records (impact_scenario.h) the in-process loop (simulator -> estimator -> planner -> WBC
+//    cores) from the double-support start through the one-foot stance and a ball hit: tpmpc,
+//    perfect state, a front ball of --front-mass and a side ball of --side-mass, released at
+//    --hit-time, --duration each; the recording is checked bit for bit against stork_loop's
+//    InProcessLoop. These are the RobotStates the planner saw in a real impact run.
+// 2. Replays each recording's RobotStates --repeat times into a fresh planner::SwingPlanner (the
+//    stork-planner core: robot state -> particles -> phase and references -> TP-MPC) and keeps the
+//    ticks in which the TP-MPC ran (the hold phase; before it the core publishes a hold plan
+//    without a QP). The figure is SwingPlanResult::solve_time_us: building g and the bounds, the
+//    QP solve and the rollout, i.e. everything TpmpcPlanner::Plan() does (wall time). The thread's
+//    CPU time of the whole Step() (with the forward kinematics) is reported beside it. Like a
+//    real-time controller thread the replay runs under SCHED_FIFO with its memory locked when
+//    permitted (--no-realtime to not try); on 2 shared cores the tail is otherwise other
+//    processes' time.
 //
-//   bench_planner [--json FILE] [--config FILE] [--impulse NS] [--direction front|side]
-//                 [--no-realtime]
+//   bench_planner [--json FILE] [--config-dir DIR] [--repeat N] [--no-realtime]
+//                 [--slow N] [--front-mass KG] [--side-mass KG] [--hit-time S] [--duration S]
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -24,16 +33,12 @@
 #include <CLI/CLI.hpp>
 
 #include "config/config.h"
-#include "hold_reference.h"
-#include "planner_config.h"
-#include "tpmpc.h"
+#include "impact_scenario.h"
 
 namespace {
 
-using Eigen::Vector3d;
-using stork::planner::HoldReference;
-using stork::planner::ParticleState;
-using stork::planner::TpmpcPlanner;
+using stork::bench::Scenario;
+using stork::bench::ScenarioSpec;
 
 // SCHED_FIFO at a middle priority and locked memory; false if not permitted.
 bool EnterRealtime() {
@@ -42,6 +47,12 @@ bool EnterRealtime() {
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
   mlockall(MCL_CURRENT | MCL_FUTURE);
   return true;
+}
+
+double ThreadCpuUs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -54,103 +65,152 @@ double Percentile(std::vector<double> v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"bench_planner: TP-MPC solve time over a closed-loop impact scenario"};
+  CLI::App app{"bench_planner: TP-MPC solve time over recorded ball-impact scenarios"};
   std::string json_path;
-  std::string config_path = STORK_SOURCE_DIR "/deploy/config/planner.yaml";
-  double impulse = 20.0;
-  std::string direction = "front";
-  double duration = 3.0, hit_time = 0.5, hit_duration = 0.01;
-  app.add_option("--json", json_path, "write the figures to this file (one flat JSON object)");
-  app.add_option("--config", config_path, "planner config (YAML)")->capture_default_str();
-  app.add_option("--impulse", impulse, "impulse on the torso [N s]")->capture_default_str();
-  app.add_option("--direction", direction, "front: along -x; side: along -y (towards the swing "
-                                           "side of a left stance)")
-      ->check(CLI::IsMember({"front", "side"}))
-      ->capture_default_str();
-  app.add_option("--duration", duration, "simulated time [s]")->capture_default_str();
+  std::string config_dir = STORK_SOURCE_DIR "/deploy/config";
+  int repeat = 3, slow = 0;
+  double front_mass = 4.5, side_mass = 1.0, hit_time = 4.0, duration = 7.0;
   bool no_realtime = false;
+  app.add_option("--json", json_path, "write the figures to this file (one flat JSON object)");
+  app.add_option("--config-dir", config_dir, "folder of sim/estimator/planner/wbc.yaml")
+      ->capture_default_str();
+  app.add_option("--repeat", repeat, "replays of each recording")
+      ->check(CLI::Range(1, 100))->capture_default_str();
+  app.add_option("--front-mass", front_mass, "front ball mass [kg]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--side-mass", side_mass, "side ball mass [kg]")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--hit-time", hit_time, "ball release time [s]")
+      ->check(CLI::Range(0.0, 100.0))->capture_default_str();
+  app.add_option("--duration", duration, "simulated time per scenario [s]")
+      ->check(CLI::Range(0.01, 100.0))->capture_default_str();
+  app.add_option("--slow", slow, "print this many slowest solves")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   app.add_flag("--no-realtime", no_realtime, "do not try SCHED_FIFO");
   CLI11_PARSE(app, argc, argv);
 
-  stork::planner::PlannerConfig cfg;
+  std::vector<Scenario> scenarios;
   try {
-    cfg = stork::planner::LoadPlannerConfig(config_path);
+    for (int s = 0; s < 2; ++s) {
+      ScenarioSpec spec;
+      spec.config_dir = config_dir;
+      spec.scheme = stork::wbc::Scheme::kTpmpc;
+      spec.from = s == 0 ? stork::sim::BallFrom::kFront : stork::sim::BallFrom::kSide;
+      spec.ball_mass = s == 0 ? front_mass : side_mass;
+      spec.hit_time = hit_time;
+      spec.duration = duration;
+      scenarios.push_back(stork::bench::RecordImpactScenario(spec));
+    }
   } catch (const stork::config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    std::fprintf(stderr, "bench_planner: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_planner: %s\n", e.what());
+    return 1;
   }
-  const stork::planner::TpmpcParams& p = cfg.tpmpc;
-  TpmpcPlanner planner(p);
-  stork::planner::HoldReferenceParams hold_params = cfg.reference;
-  hold_params.settle_time = 0.0;
-  HoldReference reference(hold_params, planner);
+  long mismatches = 0;
+  for (const Scenario& sc : scenarios) {
+    const long d = stork::bench::CheckAgainstLoop(sc);
+    std::printf("scenario: %s: %zu ticks, %s, impulse %.2f N s; recording vs InProcessLoop: %s\n",
+                stork::bench::ScenarioName(sc.spec).c_str(), sc.ticks.size(),
+                sc.alive ? "survived" : "FAILED", sc.impulse,
+                d == 0 ? "identical" : (d < 0 ? "different length" : "DIFFERENT"));
+    if (d != 0) mismatches += d < 0 ? 1 : d;
+  }
 
-  // The one-foot hold: stance foot frame 0.05 m above the ground under its hip, the swing foot
-  // 0.1 m higher, the torso where the model's CoM is on target.
-  const double side = p.stance == stork::Foot::kLeft ? 1.0 : -1.0;
-  ParticleState x;
-  x.p_st = Vector3d(0.0, side * 0.1, 0.05);
-  x.p_sw = Vector3d(0.0, -side * 0.1, 0.15);
-  reference.Update(x, false, Vector3d::Zero());
-  x.p_b = reference.reference().p_b;
-
-  const Vector3d dir = direction == "front" ? Vector3d(-1, 0, 0) : Vector3d(0, -side, 0);
-  const Vector3d a_hit = dir * (impulse / (p.torso_mass * hit_duration));
-  constexpr double kPlantDt = 0.001;
-  const int ticks = static_cast<int>(std::lround(duration / kPlantDt));
-  std::vector<double> solve_us;
-  solve_us.reserve(static_cast<std::size_t>(ticks));
   const bool realtime = !no_realtime && EnterRealtime();
-  int max_iterations = 0, failures = 0, active_ticks = 0;
-  double max_com_error = 0.0, max_swing = 0.0, recovered_at = -1.0;
-  for (int i = 0; i < ticks; ++i) {
-    const double t = i * kPlantDt;
-    reference.Update(x, false, Vector3d::Zero());
-    const auto& plan = planner.Plan(x, reference.reference());
-    solve_us.push_back(plan.solve_time_us);
-    max_iterations = std::max(max_iterations, plan.iterations);
-    if (plan.iterations > 0) ++active_ticks;
-    if (plan.status != stork::qp::Status::kOptimal) ++failures;
-    Eigen::Matrix<double, 6, 1> u = planner.U().head<6>();
-    if (t >= hit_time && t < hit_time + hit_duration) u.head<3>() += a_hit;
-    const double h = kPlantDt;
-    x.p_b += h * x.v_b + 0.5 * h * h * u.head<3>();
-    x.p_sw += h * x.v_sw + 0.5 * h * h * u.tail<3>();
-    x.v_b += h * u.head<3>();
-    x.v_sw += h * u.tail<3>();
-    const Vector3d com = planner.C() * x.x() + planner.D(x.p_st);
-    const double com_error = (com - reference.reference().p_com).norm();
-    max_com_error = std::max(max_com_error, com_error);
-    max_swing = std::max(max_swing, (x.p_sw - reference.reference().p_sw).norm());
-    if (t > hit_time && com_error > 0.005) recovered_at = -1.0;
-    if (t > hit_time && com_error <= 0.005 && recovered_at < 0.0) recovered_at = t - hit_time;
+  std::vector<double> solve_us, step_cpu_us, impact_us;
+  struct Slow {
+    double us;
+    double t;
+    int scenario, replay, iterations;
+  };
+  std::vector<Slow> slowest;
+  std::vector<std::size_t> hold_ticks;  // per scenario, hold ticks of one replay
+  int max_iterations = 0, failures = 0, active_ticks = 0, hold_mismatch = 0;
+  for (std::size_t si = 0; si < scenarios.size(); ++si) {
+    const Scenario& sc = scenarios[si];
+    std::size_t hold_count = 0;
+    for (int r = 0; r < repeat; ++r) {
+      stork::planner::SwingPlanner planner(sc.planner_config);
+      for (const stork::bench::ScenarioTick& tk : sc.ticks) {
+        const double c0 = ThreadCpuUs();
+        const stork::planner::SwingPlanResult& plan = planner.Step(tk.planner_input);
+        const double c1 = ThreadCpuUs();
+        const bool hold = planner.phase() == stork::planner::StancePhase::kHold;
+        if (hold != tk.planner_hold) ++hold_mismatch;
+        if (!hold) continue;
+        if (r == 0) ++hold_count;
+        solve_us.push_back(plan.solve_time_us);
+        step_cpu_us.push_back(c1 - c0);
+        // From the ball contact to 1 s after it: the impact and the recovery.
+        if (sc.contact_time >= 0.0 && tk.t >= sc.contact_time && tk.t < sc.contact_time + 1.0) {
+          impact_us.push_back(plan.solve_time_us);
+        }
+        slowest.push_back({plan.solve_time_us, tk.t, static_cast<int>(si), r, plan.iterations});
+        max_iterations = std::max(max_iterations, plan.iterations);
+        if (plan.iterations > 0) ++active_ticks;
+        if (plan.status != stork::qp::Status::kOptimal) ++failures;
+      }
+    }
+    hold_ticks.push_back(hold_count);
   }
+  // Per hold tick, the minimum over the replays: the solve's own cost, without the time other
+  // processes (or the hypervisor) took from this thread in some of the replays.
+  std::vector<double> tickmin;
+  {
+    std::size_t base = 0;
+    for (const std::size_t n : hold_ticks) {
+      for (std::size_t k = 0; k < n; ++k) {
+        double m = solve_us[base + k];
+        for (int r = 1; r < repeat; ++r) m = std::min(m, solve_us[base + r * n + k]);
+        tickmin.push_back(m);
+      }
+      base += n * static_cast<std::size_t>(repeat);
+    }
+  }
+  const double m99 = Percentile(tickmin, 0.99), mmax = Percentile(tickmin, 1.0);
   double mean = 0.0;
   for (double s : solve_us) mean += s / static_cast<double>(solve_us.size());
   const double p50 = Percentile(solve_us, 0.50), p99 = Percentile(solve_us, 0.99),
                max = Percentile(solve_us, 1.0);
-
-  std::printf("TP-MPC n = %d, dt = %.3f s (%d variables, %d constraints), %s impulse %.1f N s\n",
-              p.horizon, p.dt, planner.num_variables(), planner.num_constraints(),
-              direction.c_str(), impulse);
-  std::printf("solve time [us]: p50 %.2f  p99 %.2f  max %.2f  mean %.2f over %d ticks (%s)\n",
-              p50, p99, max, mean, ticks, realtime ? "SCHED_FIFO" : "normal scheduling");
-  std::printf("active-set iterations: max %d, ticks with >0: %d; QP failures %d\n", max_iterations,
-              active_ticks, failures);
-  std::printf("plant: max CoM error %.1f mm, back within 5 mm %.3f s after the hit, max swing "
-              "excursion %.1f mm\n",
-              1e3 * max_com_error, recovered_at, 1e3 * max_swing);
+  const double c50 = Percentile(step_cpu_us, 0.50), c99 = Percentile(step_cpu_us, 0.99),
+               cmax = Percentile(step_cpu_us, 1.0);
+  const stork::planner::TpmpcParams& p = scenarios[0].planner_config.tpmpc;
+  std::printf("TP-MPC n = %d, dt = %.3f s (%d variables, %d constraints)\n", p.horizon, p.dt,
+              6 * p.horizon, 8 * p.horizon);
+  std::printf("solve time [us]: p50 %.2f  p99 %.2f  max %.2f  mean %.2f over %zu hold ticks "
+              "(%d replays, %s); contact to +1 s: p50 %.2f  max %.2f over %zu\n",
+              p50, p99, max, mean, solve_us.size(), repeat,
+              realtime ? "SCHED_FIFO" : "normal scheduling", Percentile(impact_us, 0.5),
+              Percentile(impact_us, 1.0), impact_us.size());
+  std::printf("per-tick minimum over the replays [us]: p99 %.2f  max %.2f\n", m99, mmax);
+  std::printf("SwingPlanner::Step thread CPU [us]: p50 %.2f  p99 %.2f  max %.2f\n", c50, c99, cmax);
+  std::printf("active-set iterations: max %d, ticks with >0: %d; QP failures %d; replayed hold "
+              "phase differing from the recording: %d ticks\n",
+              max_iterations, active_ticks, failures, hold_mismatch);
+  const std::size_t n_slow = std::min<std::size_t>(static_cast<std::size_t>(slow), slowest.size());
+  std::partial_sort(slowest.begin(), slowest.begin() + static_cast<std::ptrdiff_t>(n_slow),
+                    slowest.end(), [](const Slow& a, const Slow& b) { return a.us > b.us; });
+  for (std::size_t i = 0; i < n_slow; ++i) {
+    std::printf("  slow: %.1f us, scenario %d replay %d, t %.3f s, %d iterations\n",
+                slowest[i].us, slowest[i].scenario, slowest[i].replay, slowest[i].t,
+                slowest[i].iterations);
+  }
   if (!json_path.empty()) {
     std::ofstream out(json_path);
     out << "{\"tpmpc_solve_us_p50\": " << p50 << ", \"tpmpc_solve_us_p99\": " << p99
         << ", \"tpmpc_solve_us_max\": " << max << ", \"tpmpc_solve_us_mean\": " << mean
+        << ", \"tpmpc_solve_us_p99_tickmin\": " << m99
+        << ", \"tpmpc_solve_us_max_tickmin\": " << mmax << ", \"tpmpc_step_cpu_us_p50\": " << c50 << ", \"tpmpc_step_cpu_us_max\": " << cmax
+        << ", \"tpmpc_bench_ticks\": " << solve_us.size()
         << ", \"tpmpc_bench_sched_fifo\": " << (realtime ? 1 : 0)
         << ", \"tpmpc_qp_iterations_max\": " << max_iterations
         << ", \"tpmpc_qp_failures\": " << failures << "}\n";
     if (!out) {
-      std::fprintf(stderr, "cannot write %s\n", json_path.c_str());
+      std::fprintf(stderr, "bench_planner: cannot write %s\n", json_path.c_str());
       return 1;
     }
   }
-  return failures == 0 ? 0 : 1;
+  return (failures == 0 && mismatches == 0 && hold_mismatch == 0) ? 0 : 1;
 }
