@@ -561,6 +561,12 @@ class SimProcess {
                 static_cast<unsigned long long>(ce.samples_lost),
                 static_cast<unsigned long long>(node_.sensor.write_failures() + node_.truth.write_failures()));
     std::printf("  verdict               %s\n", sim_.verdict().Describe().c_str());
+    // Whether the robot is standing at the end, whatever the verdict's first failure was.
+    std::printf("  final state           torso tilt %.3f rad, CoM height %.3f m, %s\n", truth.torso_tilt,
+                truth.com_position.z(),
+                truth.torso_tilt < sim_.config().survival.torso_tilt_limit && truth.com_position.z() > 0.4
+                    ? "standing"
+                    : "fallen");
     std::printf("  exit                  %d\n", rc);
     std::fflush(stdout);
   }

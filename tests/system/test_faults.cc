@@ -1,0 +1,351 @@
+// Fault tests of the realtime balance stack (issue 6 "Faults", docs/realtime.md). Each case starts
+// the whole stack the product's way, `deploy/stork up --mode realtime` (SCHED_FIFO and pinning
+// where permitted, the supervisor), in its own DDS domain and run folder, lets the robot reach the
+// one-foot stance, injects the fault, and reads the processes' logs and exit summaries:
+//   - SIGKILL of stork-wbc: the simulator's safe mode (PD hold) begins at most 20 ticks after the
+//     last command and is reported; the supervisor restarts the WBC (logged) and commands resume;
+//   - SIGKILL of stork-planner: stork-wbc takes the wbc-only reference at most 20 ticks after the
+//     newest plan, the robot stays up, and the restarted planner's plans are used again;
+//   - SIGKILL of stork-estimator: stork-wbc writes no command on stale state (it reports the
+//     silence) and the simulator's safe mode begins at most 20 ticks after the last command;
+//   - late data: a bounded CPU hog on the services' CPU; the late ticks are counted, the robot stands;
+//   - shared memory: data-sharing segments of a SIGKILLed process are removed by the next `up`.
+// Ticks are the simulator's 1 ms control periods, so "20 ticks" is the issue's 20 ms, counted in
+// the protocol rather than timed by this test. Every run is bounded (--duration) and stopped with
+// `deploy/stork down` (by PID).
+
+#include <pthread.h>
+#include <sched.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "process.h"
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+/// Every match of `pattern`'s first group in `text`, as numbers.
+std::vector<double> AllNumbers(const std::string& text, const std::string& pattern) {
+  std::vector<double> out;
+  const std::regex re(pattern);
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it) {
+    out.push_back(std::stod((*it)[1].str()));
+  }
+  return out;
+}
+
+std::optional<double> Number(const std::string& text, const std::string& pattern) {
+  const auto v = AllNumbers(text, pattern);
+  if (v.empty()) return std::nullopt;
+  return v.front();
+}
+
+/// One `deploy/stork up --mode realtime` run in its own runs folder and DDS domain.
+class UpRun {
+ public:
+  UpRun(const std::string& name, int domain, double duration, const std::string& extra = "")
+      : runs_(stork::test::TestLogDir() + "/faults_" + name), domain_(domain) {
+    fs::remove_all(runs_);
+    fs::create_directories(runs_);
+    const std::string cmd = Env() + " " + Quote(std::string(STORK_SOURCE_DIR) + "/deploy/stork") +
+                            " up --mode realtime --scheme tpmpc --estimator kf --duration " +
+                            std::to_string(duration) + " " + extra + " > " + Quote(runs_ + "/up.out") +
+                            " 2>&1";
+    up_rc_ = std::system(cmd.c_str());
+    run_ = fs::canonical(runs_ + "/current").string();
+  }
+  ~UpRun() { Down(); }
+
+  void Down() {
+    if (down_) return;
+    down_ = true;
+    const std::string cmd = Env() + " " + Quote(std::string(STORK_SOURCE_DIR) + "/deploy/stork") +
+                            " down >> " + Quote(runs_ + "/up.out") + " 2>&1";
+    [[maybe_unused]] const int rc = std::system(cmd.c_str());
+  }
+
+  int up_rc() const { return up_rc_; }
+  std::string Log(const std::string& name) const { return ReadFile(run_ + "/" + name + ".log"); }
+  std::string UpOutput() const { return ReadFile(runs_ + "/up.out"); }
+  pid_t Pid(const std::string& name) const {
+    return static_cast<pid_t>(std::atol(ReadFile(run_ + "/" + name + ".pid").c_str()));
+  }
+
+  /// Waits until `name`'s log contains `text` (after `from` characters); false on timeout.
+  bool WaitFor(const std::string& name, const std::string& text, std::chrono::seconds timeout,
+               std::size_t from = 0) const {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < until) {
+      const std::string log = Log(name);
+      if (log.size() > from && log.find(text, from) != std::string::npos) return true;
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  }
+
+  /// Waits for the simulator's exit summary; its text (empty on timeout).
+  std::string WaitSimSummary(std::chrono::seconds timeout) const {
+    if (!WaitFor("stork-sim", "  exit  ", timeout)) return {};
+    return Log("stork-sim");
+  }
+
+  std::string AllLogs() const {
+    std::string s = "up:\n" + UpOutput();
+    for (const char* n : {"stork-sim", "stork-wbc", "stork-planner", "stork-estimator", "supervisor"}) {
+      const std::string l = Log(n);
+      s += std::string("\n== ") + n + ":\n" + (l.size() > 6000 ? l.substr(l.size() - 6000) : l);
+    }
+    return s;
+  }
+
+ private:
+  std::string Env() const {
+    const fs::path bin = fs::path(STORK_SIM_EXE).parent_path();
+    return "STORK_BUILD_DIR=" + Quote(bin.parent_path().string()) + " STORK_RUNS_DIR=" + Quote(runs_) +
+           " STORK_DOMAIN_ID=" + std::to_string(domain_);
+  }
+
+  std::string runs_, run_;
+  int domain_;
+  int up_rc_ = -1;
+  bool down_ = false;
+};
+
+/// Starts the run and waits for the one-foot hold plus `settle`; REQUIREs that it was reached.
+void ReachOneFoot(const UpRun& run, std::chrono::milliseconds settle) {
+  INFO(run.AllLogs());
+  REQUIRE(run.up_rc() == 0);
+  REQUIRE(run.WaitFor("stork-wbc", "-> one_foot", 60s));
+  std::this_thread::sleep_for(settle);
+}
+
+/// The robot stands at the end of the run (torso upright, CoM high: the simulator's final-state
+/// line). The verdict's first failure is not used: the lift currently trips `swing_touchdown`
+/// in some runs before any fault (docs/realtime.md), which says nothing about the fault.
+bool SimAlive(const std::string& summary) {
+  return summary.find(" standing\n") != std::string::npos;
+}
+
+std::set<std::string> DataSharingSegments() {
+  std::set<std::string> s;
+  for (const auto& e : fs::directory_iterator("/dev/shm")) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("fast_datasharing_", 0) == 0) s.insert(e.path().string());
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
+          "the WBC and commands resume", "[system][faults]") {
+  UpRun run("wbc", stork::test::TestDomainId(0), 16.0);
+  ReachOneFoot(run, 1500ms);
+  const std::size_t sim_log_before = run.Log("stork-sim").size();
+  const pid_t wbc = run.Pid("stork-wbc");
+  REQUIRE(wbc > 0);
+  REQUIRE(kill(wbc, SIGKILL) == 0);
+  const bool restarted = run.WaitFor("supervisor", "stork-wbc (pid " + std::to_string(wbc) + ") is gone", 10s);
+  const std::string summary = run.WaitSimSummary(60s);
+  run.Down();
+  INFO(run.AllLogs());
+  REQUIRE(!summary.empty());
+  CHECK(restarted);
+  const std::string after = summary.substr(sim_log_before);
+  // The safe mode began after the kill, at most 20 ticks after the last applied command.
+  const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
+  REQUIRE(lag);
+  CHECK(*lag <= 20);
+  CHECK(after.find("PD hold") != std::string::npos);
+  // The restarted WBC's commands were applied again.
+  CHECK(after.find("safe mode ended at tick") != std::string::npos);
+  CHECK(run.Log("stork-wbc").find("restarted by the supervisor") != std::string::npos);
+  const auto detected = Number(summary, R"(detected at most (\d+) ticks)");
+  REQUIRE(detected);
+  CHECK(*detected <= 20);
+  std::printf("wbc kill: safe mode %g ticks after the last command; %s\n", *lag,
+              SimAlive(summary) ? "robot up at the end" : "robot fell after the restart");
+}
+
+TEST_CASE("SIGKILL of stork-planner: stork-wbc takes the wbc-only reference within 20 ticks, the "
+          "robot stays up, the restarted planner is used again", "[system][faults]") {
+  UpRun run("planner", stork::test::TestDomainId(1), 14.0);
+  ReachOneFoot(run, 1500ms);
+  const pid_t planner = run.Pid("stork-planner");
+  REQUIRE(planner > 0);
+  const std::size_t wbc_before = run.Log("stork-wbc").size();
+  REQUIRE(kill(planner, SIGKILL) == 0);
+  const bool back = run.WaitFor("stork-wbc", "planner back", 30s, wbc_before);
+  const std::string summary = run.WaitSimSummary(60s);
+  run.Down();
+  INFO(run.AllLogs());
+  REQUIRE(!summary.empty());
+  const std::string wbc_log = run.Log("stork-wbc").substr(wbc_before);
+  const auto age = Number(wbc_log, R"(\((\d+) ticks old\): planner lost)");
+  REQUIRE(age);
+  CHECK(*age <= 20);
+  CHECK(back);
+  CHECK(run.Log("supervisor").find("stork-planner (pid " + std::to_string(planner) + ") is gone") !=
+        std::string::npos);
+  CHECK(SimAlive(summary));
+  const auto lost_ticks = Number(run.Log("stork-wbc"), R"(planner lost\s+\d+ episodes, (\d+) ticks)");
+  REQUIRE(lost_ticks);
+  CHECK(*lost_ticks > 0);
+  std::printf("planner kill: wbc-only reference %g ticks after the newest plan, for %g ticks; robot %s\n",
+              *age, *lost_ticks, SimAlive(summary) ? "up" : "down");
+}
+
+TEST_CASE("SIGKILL of stork-estimator: stork-wbc stops commanding, the simulator's safe mode "
+          "within 20 ticks", "[system][faults]") {
+  UpRun run("estimator", stork::test::TestDomainId(0), 12.0);
+  ReachOneFoot(run, 1500ms);
+  const pid_t est = run.Pid("stork-estimator");
+  REQUIRE(est > 0);
+  const std::size_t sim_before = run.Log("stork-sim").size();
+  const std::size_t wbc_before = run.Log("stork-wbc").size();
+  REQUIRE(kill(est, SIGKILL) == 0);
+  const bool silent = run.WaitFor("stork-wbc", "no RobotState for more than", 10s, wbc_before);
+  const std::string summary = run.WaitSimSummary(60s);
+  run.Down();
+  INFO(run.AllLogs());
+  REQUIRE(!summary.empty());
+  CHECK(silent);
+  const std::string after = summary.substr(sim_before);
+  const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
+  REQUIRE(lag);
+  CHECK(*lag <= 20);
+  // The WBC wrote nothing while the state stream was silent: its last state tick before the
+  // silence is the simulator's last command tick before the safe mode (no command on old data).
+  const auto last_state = Number(run.Log("stork-wbc").substr(wbc_before), R"(no RobotState for more than \d+ ms after tick (\d+))");
+  const auto last_cmd = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick (\d+))");
+  REQUIRE(last_state);
+  REQUIRE(last_cmd);
+  CHECK(*last_cmd <= *last_state);
+  CHECK(run.Log("supervisor").find("stork-estimator (pid " + std::to_string(est) + ") is gone") !=
+        std::string::npos);
+  std::printf("estimator kill: safe mode %g ticks after the last command (last state tick %g)\n", *lag,
+              *last_state);
+}
+
+TEST_CASE("late data: a bounded CPU hog beside the services; late ticks counted, the robot stands",
+          "[system][faults]") {
+  UpRun run("hog", stork::test::TestDomainId(1), 14.0);
+  ReachOneFoot(run, 500ms);
+  // The hog: one thread on CPU 0 (the services' CPU when pinned), SCHED_FIFO 75 (above the
+  // estimator and planner, below the WBC and the simulator) if permitted, in bursts of 2 ms busy /
+  // 8 ms idle, for 6 s; plus one normal-priority thread spinning on every CPU for the same time.
+  std::atomic<bool> stop{false};
+  std::atomic<long> bursts{0};
+  std::thread fifo_hog([&] {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(0, &set);
+    pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+    sched_param p{};
+    p.sched_priority = 75;
+    const bool fifo = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
+    std::printf("hog: %s\n", fifo ? "SCHED_FIFO 75 on CPU 0" : "normal priority on CPU 0 (FIFO refused)");
+    const auto end = std::chrono::steady_clock::now() + 6s;
+    while (!stop && std::chrono::steady_clock::now() < end) {
+      const auto busy_until = std::chrono::steady_clock::now() + 2ms;
+      while (std::chrono::steady_clock::now() < busy_until) {
+      }
+      ++bursts;
+      std::this_thread::sleep_for(8ms);
+    }
+  });
+  std::vector<std::thread> spinners;
+  for (unsigned c = 0; c < std::max(1u, std::thread::hardware_concurrency()); ++c) {
+    spinners.emplace_back([&] {
+      const auto end = std::chrono::steady_clock::now() + 6s;
+      volatile double x = 1.0;
+      while (!stop && std::chrono::steady_clock::now() < end) x = x * 1.0000001 + 1e-9;
+    });
+  }
+  fifo_hog.join();
+  for (auto& t : spinners) t.join();
+  const std::string summary = run.WaitSimSummary(60s);
+  run.Down();
+  INFO(run.AllLogs());
+  REQUIRE(!summary.empty());
+  const auto stale = Number(summary, R"(stale command ticks\s+(\d+))");
+  const auto overruns = Number(summary, R"(overruns\s+(\d+))");
+  const auto ticks = Number(summary, R"(ticks\s+(\d+) \()");
+  REQUIRE(stale);
+  REQUIRE(overruns);
+  REQUIRE(ticks);
+  CHECK(SimAlive(summary));
+  // Each 2 ms burst can delay the pipeline by about its length: a bound on the late ticks it can
+  // cause (with the machine's own background), far below a broken pipeline's (every tick).
+  CHECK(*stale <= 5.0 * static_cast<double>(bursts.load()) + 0.02 * *ticks);
+  std::printf("cpu hog: %ld bursts; stale command ticks %g, simulator overruns %g of %g ticks; robot %s\n",
+              bursts.load(), *stale, *overruns, *ticks, SimAlive(summary) ? "up" : "down");
+}
+
+TEST_CASE("data-sharing segments of a SIGKILLed process are removed by the next up",
+          "[system][faults]") {
+  const int domain = stork::test::TestDomainId(0);
+  const std::set<std::string> before = DataSharingSegments();
+  std::set<std::string> leftover;
+  {
+    stork::test::ChildProcess est(STORK_ESTIMATOR_EXE, {"--mode", "realtime", "--log-level", "warn"},
+                                  {{"STORK_DOMAIN_ID", std::to_string(domain)}},
+                                  stork::test::TestLogDir() + "/faults_shm_estimator");
+    // Its RobotState writer creates a data-sharing segment at start-up.
+    // Only the segments this process maps (other processes on the machine may make their own).
+    const auto until = std::chrono::steady_clock::now() + 30s;
+    const std::regex seg(R"((/dev/shm/fast_datasharing_\S+))");
+    while (std::chrono::steady_clock::now() < until) {
+      const std::string maps = ReadFile("/proc/" + std::to_string(est.pid()) + "/maps");
+      for (auto it = std::sregex_iterator(maps.begin(), maps.end(), seg); it != std::sregex_iterator(); ++it) {
+        if (!before.count((*it)[1].str())) leftover.insert((*it)[1].str());
+      }
+      if (!leftover.empty()) break;
+      std::this_thread::sleep_for(100ms);
+    }
+    REQUIRE(!leftover.empty());
+    std::this_thread::sleep_for(300ms);
+    REQUIRE(kill(est.pid(), SIGKILL) == 0);
+    REQUIRE(est.WaitExit(5000ms));
+  }
+  for (const auto& s : leftover) {
+    INFO(s);
+    CHECK(fs::exists(s));  // SIGKILL left it (nothing unlinks it)
+  }
+  std::this_thread::sleep_for(6s);  // up removes only segments older than 5 s
+  UpRun run("shm", domain, 1.0);
+  INFO(run.UpOutput());
+  CHECK(run.up_rc() == 0);
+  for (const auto& s : leftover) {
+    INFO(s);
+    CHECK_FALSE(fs::exists(s));
+  }
+}
