@@ -22,6 +22,9 @@ HIT_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.0"))      # ball releas
 DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))     # contact + 3 s recovery window + margin
 BISECT_STEPS = int(os.environ.get("STORK_EXP_BISECT_STEPS", "7"))
 BISECT_RANGE = {"front": (3.0, 6.0), "side": (0.25, 3.0)}  # [kg]; 7 steps: 0.023 kg and 0.021 kg resolution
+# docs/wbc.md's stork-loop bisection results (perfect state), for comparison in the report.
+REFERENCE_LIMITS = {("tpmpc", "front"): 4.50, ("wbc-only", "front"): 4.31,
+                    ("tpmpc", "side"): 1.19, ("wbc-only", "side"): 0.84}
 FIG_WINDOW = 2.5  # seconds of trace shown from the release
 
 
@@ -30,6 +33,7 @@ def main():
     runs_dir = os.path.join(out, "runs")
     os.makedirs(runs_dir, exist_ok=True)
     t_start = time.monotonic()
+    load_start = os.getloadavg()
     fixed = [(s, d, m) for d in ("front", "side") for m in PAPER_MASSES[d] for s in SCHEMES]
     bisections = [(s, d) for s in SCHEMES for d in ("front", "side")]
     progress = ec.Progress(len(fixed) + len(bisections) * BISECT_STEPS, "paper")
@@ -78,6 +82,7 @@ def main():
             bounds[d] = b
     summary = {"experiment": "paper", "estimator": ec.ESTIMATOR, "hit_time_s": HIT_TIME,
                "duration_s": DURATION, "wall_s": wall, "workers": ec.WORKERS,
+               "load_average": {"start": list(load_start), "end": list(os.getloadavg())},
                "capture_point_bound": bounds, "runs": runs, "limits": limits}
     ec.write_json(os.path.join(out, "summary.json"), summary)
     figures = []
@@ -118,6 +123,11 @@ def write_report(out, summary, figures):
              f"`{summary['estimator']}`, ball released at t = {summary['hit_time_s']} s (contact "
              f"about 0.5 s later), runs of {summary['duration_s']} s (the simulator's verdict needs "
              "the 3 s recovery window after contact).\n")
+    la = summary.get("load_average")
+    if la:
+        L.append(f"Load average (1/5/15 min) at the start {'/'.join(f'{x:.1f}' for x in la['start'])}, at the "
+                 f"end {'/'.join(f'{x:.1f}' for x in la['end'])} (2 cores). Solve times are wall-clock "
+                 "times inside each process: on a loaded machine p99 and max include preemption.\n")
     L.append("## Paper masses\n")
     L.append("| scheme | direction | mass [kg] | paper | Stork | failure | impulse [N s] | max CoM excursion [m] | recovery [s] | MPC p50/p99/max [us] | WBC p50/p99/max [us] |")
     L.append("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -144,6 +154,10 @@ def write_report(out, summary, figures):
                  f"{fmt(lim['max_survivable_impulse_Ns'])} | {lim['bracket_kg'][0]:.3f}-{lim['bracket_kg'][1]:.3f} | "
                  f"{paper_lim[(lim['scheme'], lim['direction'])]} |")
     L.append("\nThe bisection assumes survival is monotonic in the mass; each step is one full run.\n")
+    L.append("Earlier in-process limits (`stork-loop --bisect-*`, tolerance 0.2-0.5 kg, docs/wbc.md), measured "
+             "before the simulator's bristle friction and symplectic-Euler integrator (commit 5e6566c): front "
+             + ", ".join(f"{s} {REFERENCE_LIMITS[(s, 'front')]:.2f} kg" for s in SCHEMES) + "; side "
+             + ", ".join(f"{s} {REFERENCE_LIMITS[(s, 'side')]:.2f} kg" for s in SCHEMES) + ".\n")
     L.append("## Capture-point bound of an ankle-only strategy\n")
     L.append("v_max = omega d, omega = sqrt(g / z_CoM), d = horizontal distance from the CoM projection to "
              "the stance sole's edge in the direction the hit pushes the robot (heel edge for a frontal "
@@ -190,9 +204,13 @@ def discussion(summary):
     for d in ("front", "side"):
         a, b = lims.get(("tpmpc", d)), lims.get(("wbc-only", d))
         if a and b:
-            text.append(f"- {d}: largest survived mass TP-MPC {fmt(a['max_survivable_mass_kg'], '{:.2f}')} kg vs "
-                        f"WBC-only {fmt(b['max_survivable_mass_kg'], '{:.2f}')} kg "
-                        "(paper: TP-MPC survives the larger mass, WBC-only does not).")
+            ma, mb = a["max_survivable_mass_kg"], b["max_survivable_mass_kg"]
+            verdict = ("as in the paper, TP-MPC survives more" if ma is not None and (mb is None or ma > mb)
+                       else "unlike the paper, TP-MPC does not survive more than WBC-only")
+            text.append(f"- {d}: largest survived mass TP-MPC {fmt(ma, '{:.2f}')} kg vs "
+                        f"WBC-only {fmt(mb, '{:.2f}')} kg: {verdict} "
+                        f"(earlier: {REFERENCE_LIMITS[('tpmpc', d)]:.2f} vs {REFERENCE_LIMITS[('wbc-only', d)]:.2f} kg; "
+                        "paper: TP-MPC survives 11 kg front / 3.2 kg side, WBC-only does not).")
     for d, bnd in sorted(summary["capture_point_bound"].items()):
         imp = [r["impulse_Ns"] for r in summary["runs"] if r["direction"] == d and r["survived"] and r["impulse_Ns"]]
         if imp:

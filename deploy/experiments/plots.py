@@ -83,11 +83,17 @@ def paper_figures(out, fixed, fixed_res, hit_time, window):
         fig, axs = plt.subplots(1, len(masses), figsize=(4 * len(masses), 3.5), squeeze=False)
         for a, m, lab in zip(axs[0], masses, "abcd"):
             csv = [c for (s, dd, mm), (r, c) in zip(fixed, fixed_res) if s == "tpmpc" and dd == d and mm == m][0]
-            us = [u for u in ec.read_csv(csv, ["mpc_us"])["mpc_us"] if u > 0]
-            a.hist(us, bins=50, color="tab:blue")
+            us = sorted(u for u in ec.read_csv(csv, ["mpc_us"])["mpc_us"] if u > 0)
+            # Wall-clock times on a shared machine: a few preempted solves (10-30 ms) would squash
+            # the histogram, so it spans [0, max(1000 us, p99)] and says how many lie beyond.
+            hi = max(1000.0, us[int(0.99 * (len(us) - 1))]) if us else 1000.0
+            beyond = sum(1 for u in us if u > hi)
+            a.hist([u for u in us if u <= hi], bins=50, range=(0, hi), color="tab:blue")
             a.set_xlabel("TP-MPC solve time [us]")
             a.set_ylabel("ticks")
-            a.set_title(f"({lab}) {m:g} kg, n = {len(us)}", fontsize=9)
+            mean = sum(us) / len(us) if us else 0.0
+            a.set_title(f"({lab}) {m:g} kg, n = {len(us)}, mean {mean:.0f} us, "
+                        f"{beyond} > {hi:.0f} us (max {us[-1] if us else 0:.0f})", fontsize=8)
         cap = f"Fig. {num}: TP-MPC computation time, {'frontal' if d == 'front' else 'side'} impact"
         fig.suptitle(cap, fontsize=10)
         fig.tight_layout()
