@@ -15,6 +15,7 @@
 #include <spdlog/spdlog.h>
 
 #include "dds/qos.h"
+#include "dds/security.h"
 #include "mcap_reader.h"
 #include "raw_type.h"
 
@@ -93,10 +94,18 @@ int RunPlay(const PlayOptions& options, const std::atomic<bool>& stop) {
 
     stork::dds::LoadQosProfiles(stork::dds::ResolveQosFile(options.qos_file));
     auto* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipant* participant = factory->create_participant_with_profile(
+    // The common participant QoS (dds/security.h), as the recorder's. Under DDS-Security the
+    // stork-bag identity may publish nothing (docs/security.md), so writers are refused below.
+    const stork::dds::SecurityConfig security = stork::dds::ResolveSecurity("stork-bag");
+    fdds::DomainParticipant* participant = factory->create_participant(
         static_cast<fdds::DomainId_t>(stork::dds::ResolveDomainId()),
-        stork::dds::ParticipantProfile(stork::dds::Mode::kLockstep));
-    if (participant == nullptr) throw std::runtime_error("cannot create the DDS participant");
+        stork::dds::ParticipantQos(stork::dds::Mode::kLockstep, "stork-bag"));
+    if (participant == nullptr) {
+      throw std::runtime_error(
+          security.enabled ? "cannot create the DDS participant with DDS-Security identity " +
+                                 security.identity + " from " + security.dir
+                           : std::string("cannot create the DDS participant"));
+    }
     struct Cleanup {
       fdds::DomainParticipant* p;
       ~Cleanup() {
@@ -130,7 +139,14 @@ int RunPlay(const PlayOptions& options, const std::atomic<bool>& stop) {
       fdds::Topic* topic = participant->create_topic(c.topic, type, fdds::TOPIC_QOS_DEFAULT);
       if (topic == nullptr) throw std::runtime_error("cannot create topic " + c.topic);
       fdds::DataWriter* w = publisher->create_datawriter(topic, WriterQosFor(c));
-      if (w == nullptr) throw std::runtime_error("cannot create a writer on " + c.topic);
+      if (w == nullptr) {
+        throw std::runtime_error(
+            "cannot create a writer on " + c.topic +
+            (security.enabled ? " (DDS-Security: identity " + security.identity +
+                                    " may not publish it; replay on an insecure domain, "
+                                    "docs/security.md)"
+                              : std::string()));
+      }
       writers[id] = w;
       ro.channel_ids->insert(id);
     }

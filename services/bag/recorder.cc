@@ -24,6 +24,7 @@
 
 #include "bag_metadata.h"
 #include "dds/qos.h"
+#include "dds/security.h"
 #include "idl.h"
 #include "mcap_writer.h"
 #include "raw_type.h"
@@ -221,10 +222,23 @@ class Recorder {
     // StatusMask: everything except data_on_readers, which would swallow on_data_available.
     fdds::StatusMask mask = fdds::StatusMask::all();
     mask >> fdds::StatusMask::data_on_readers();
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant_with_profile(
-        static_cast<fdds::DomainId_t>(domain),
-        stork::dds::ParticipantProfile(stork::dds::Mode::kLockstep), &discovery_, mask);
-    if (participant_ == nullptr) throw std::runtime_error("cannot create the DDS participant");
+    // The common participant QoS (dds/security.h): the lockstep profile plus, with STORK_SECURE=1,
+    // the DDS-Security properties of the stork-bag identity (it may subscribe to every topic).
+    const stork::dds::SecurityConfig security = stork::dds::ResolveSecurity("stork-bag");
+    const fdds::DomainParticipantQos qos =
+        stork::dds::ParticipantQos(stork::dds::Mode::kLockstep, "stork-bag");
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<fdds::DomainId_t>(domain), qos, &discovery_, mask);
+    if (participant_ == nullptr) {
+      throw std::runtime_error(
+          security.enabled ? "cannot create the DDS participant with DDS-Security identity " +
+                                 security.identity + " from " + security.dir +
+                                 " (Fast DDS rejected the certificates, governance or permissions)"
+                           : std::string("cannot create the DDS participant"));
+    }
+    if (security.enabled) {
+      spdlog::info("DDS-Security on: identity {} from {}", security.identity, security.dir);
+    }
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (subscriber_ == nullptr) throw std::runtime_error("cannot create a DDS subscriber");
     start_ns_ = WallNs();

@@ -350,3 +350,55 @@ TEST_CASE("security: security init is idempotent and refuses to overwrite a part
   const auto perms = fs::status(fs::path(pki) / "identities/stork-sim/key.pem").permissions();
   CHECK((perms & (fs::perms::group_all | fs::perms::others_all)) == fs::perms::none);
 }
+
+TEST_CASE("security: stork-bag records a secure run with its identity (an insecure stork-bag sees "
+          "nothing) and refuses to play into it",
+          "[system]") {
+  const int domain = stork::test::TestDomainId(1);
+  const std::string pki = MakePki("pki_e");
+  const std::string secure_bag = Logs("e_secure.mcap");
+  const std::string plain_bag = Logs("e_plain.mcap");
+  fs::remove(secure_bag);
+  fs::remove(plain_bag);
+  // Uncompressed chunks, so the decrypted samples' pattern can be looked for in the file.
+  ChildProcess rec(STORK_BAG_EXE, {"record", "-o", secure_bag, "--compression", "none"},
+                   Secure(domain, pki, "stork-bag"), Logs("e_record"));
+  ChildProcess plain(STORK_BAG_EXE, {"record", "-o", plain_bag, "--compression", "none"},
+                     Insecure(domain), Logs("e_plain_record"));
+  // The publisher waits for a matched reader (the secure recorder), then sends at 100 Hz for 3 s.
+  ChildProcess pub(STORK_SECURITY_PROBE_EXE, {"publish", "3"}, Secure(domain, pki, "stork-sim"),
+                   Logs("e_pub"));
+  const std::string pub_out = Finish(pub, 30s);
+  std::this_thread::sleep_for(500ms);
+  INFO("publisher: " << pub_out << pub.Stderr().substr(0, 2000));
+  INFO("secure recorder: " << rec.Stdout().substr(0, 3000) << rec.Stderr().substr(0, 3000));
+  INFO("insecure recorder: " << plain.Stdout().substr(0, 2000) << plain.Stderr().substr(0, 2000));
+  CHECK(rec.Stop() == 0);  // SIGTERM closes the file properly
+  CHECK(plain.Stop() == 0);
+  const int published = Value(pub_out, "published");
+  REQUIRE(published > 10);
+  CHECK(Value(pub_out, "secure") == 1);
+
+  // The secure recording holds every sample, decrypted: one pattern per double in each sample.
+  ChildProcess info(STORK_BAG_EXE, {"info", secure_bag}, {}, Logs("e_info"));
+  REQUIRE(info.WaitExit(20s) == 0);
+  INFO("info: " << info.Stdout() << info.Stderr());
+  CHECK(info.Stdout().find(std::to_string(published) + " of " + std::to_string(published) +
+                           " received, 0 lost") != std::string::npos);
+  CHECK(CountInFile(secure_bag, "STORKPAT") >= published);
+  // The insecure recorder discovered nothing of the secure domain.
+  CHECK(CountInFile(plain_bag, "STORKPAT") == 0);
+  ChildProcess plain_info(STORK_BAG_EXE, {"info", plain_bag}, {}, Logs("e_plain_info"));
+  REQUIRE(plain_info.WaitExit(20s).has_value());
+  INFO("insecure info: " << plain_info.Stdout() << plain_info.Stderr());
+  CHECK(plain_info.Stdout().find("stork/sensor_data") == std::string::npos);
+
+  // stork-bag may not publish under access control: play fails with a message saying why.
+  ChildProcess play(STORK_BAG_EXE, {"play", secure_bag}, Secure(domain, pki, "stork-bag"),
+                    Logs("e_play"));
+  const auto play_rc = play.WaitExit(30s);
+  INFO("play: " << play.Stdout() << play.Stderr());
+  REQUIRE(play_rc.has_value());
+  CHECK(*play_rc != 0);
+  CHECK((play.Stdout() + play.Stderr()).find("may not publish") != std::string::npos);
+}
