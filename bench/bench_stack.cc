@@ -5,6 +5,8 @@
 //     summary (SensorData sent_ns -> the JointCommand of that tick arriving at the simulator);
 //   lockstep (--lockstep-seconds, default 5): lockstep_rtf = simulated seconds per wall second,
 //     from the sent_ns of the first and the last JointCommand seen by this process's recorder.
+// Both with the realtime scheduling of `deploy/stork up` where permitted (SCHED_FIFO in pipeline
+// order, the simulator pinned to the last CPU and the services to the others; docs/realtime.md).
 // `--json FILE` writes one flat JSON object.
 
 #include <unistd.h>
@@ -34,24 +36,43 @@ using stork::test::ChildProcess;
 
 const std::string kConfigDir = std::string(STORK_SOURCE_DIR) + "/deploy/config";
 
+/// Realtime scheduling as `deploy/stork up` does it (docs/realtime.md): `chrt -f PRIO taskset -c
+/// CPUS exe args...` where permitted (SCHED_FIFO in pipeline order; the simulator alone on the last
+/// CPU, the services on the others), else the plain command.
+struct RtCommand {
+  std::string path;
+  std::vector<std::string> args;
+};
+bool RtPermitted() {
+  static const bool ok = std::system("chrt -f 1 true >/dev/null 2>&1 && taskset -c 0 true >/dev/null 2>&1") == 0;
+  return ok;
+}
+RtCommand Rt(const std::string& exe, std::vector<std::string> args, int prio, bool sim) {
+  const unsigned n = std::thread::hardware_concurrency();
+  if (!RtPermitted() || n < 2) return {exe, std::move(args)};
+  const std::string cpus = sim ? std::to_string(n - 1) : "0-" + std::to_string(n - 2);
+  std::vector<std::string> a{"-f", std::to_string(prio), "taskset", "-c", cpus, exe};
+  a.insert(a.end(), args.begin(), args.end());
+  return {"/usr/bin/chrt", a};
+}
+
 struct Stack {
   Stack(const std::string& mode, int domain, const std::string& logs) {
     const std::map<std::string, std::string> env{{"STORK_DOMAIN_ID", std::to_string(domain)}};
-    estimator = std::make_unique<ChildProcess>(
-        STORK_ESTIMATOR_EXE,
-        std::vector<std::string>{"--mode", mode, "--estimator", "kf", "--config",
-                                 kConfigDir + "/estimator.yaml", "--log-level", "warn"},
-        env, logs + "_estimator");
-    planner = std::make_unique<ChildProcess>(
-        STORK_PLANNER_EXE,
-        std::vector<std::string>{"--mode", mode, "--config", kConfigDir + "/planner.yaml",
-                                 "--log-level", "warn"},
-        env, logs + "_planner");
-    wbc = std::make_unique<ChildProcess>(
-        STORK_WBC_EXE,
-        std::vector<std::string>{"--mode", mode, "--scheme", "tpmpc", "--config",
-                                 kConfigDir + "/wbc.yaml", "--log-level", "warn"},
-        env, logs + "_wbc");
+    const RtCommand e = Rt(STORK_ESTIMATOR_EXE,
+                           {"--mode", mode, "--estimator", "kf", "--config",
+                            kConfigDir + "/estimator.yaml", "--log-level", "warn"},
+                           65, false);
+    estimator = std::make_unique<ChildProcess>(e.path, e.args, env, logs + "_estimator");
+    const RtCommand p = Rt(STORK_PLANNER_EXE,
+                           {"--mode", mode, "--config", kConfigDir + "/planner.yaml", "--log-level", "warn"},
+                           60, false);
+    planner = std::make_unique<ChildProcess>(p.path, p.args, env, logs + "_planner");
+    const RtCommand w = Rt(STORK_WBC_EXE,
+                           {"--mode", mode, "--scheme", "tpmpc", "--config", kConfigDir + "/wbc.yaml",
+                            "--log-level", "warn"},
+                           70, false);
+    wbc = std::make_unique<ChildProcess>(w.path, w.args, env, logs + "_wbc");
   }
   ~Stack() {
     wbc->Stop();
@@ -95,7 +116,8 @@ int main(int argc, char** argv) {
   {
     Stack stack("realtime", domain, logs + "_rt");
     std::this_thread::sleep_for(1000ms);
-    ChildProcess sim(STORK_SIM_EXE, SimArgs("realtime", realtime_seconds), env, logs + "_rt_sim");
+    const RtCommand sc = Rt(STORK_SIM_EXE, SimArgs("realtime", realtime_seconds), 80, true);
+    ChildProcess sim(sc.path, sc.args, env, logs + "_rt_sim");
     const auto rc = sim.WaitExit(std::chrono::milliseconds(static_cast<long>(realtime_seconds * 1e3) + 90000));
     if (!rc || *rc != 0) {
       std::fprintf(stderr, "bench_stack: realtime stork-sim failed\n%s\n%s\n", sim.Stdout().c_str(),
@@ -111,6 +133,8 @@ int main(int argc, char** argv) {
   const auto p999 = Number(rt_out, R"(sensor-to-torque us.* p99\.9 ([\d.]+))");
   const auto max = Number(rt_out, R"(sensor-to-torque us.* max ([\d.]+))");
   const auto stale = Number(rt_out, R"(stale command ticks\s+(\d+))");
+  const auto overruns = Number(rt_out, R"(overruns\s+(\d+))");
+  const bool standing = rt_out.find(" standing\n") != std::string::npos;
   if (!p50 || !p99 || !stale) {
     std::fprintf(stderr, "bench_stack: no latency line in the summary\n%s\n", rt_out.c_str());
     return 1;
@@ -130,7 +154,8 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::this_thread::sleep_for(300ms);
-    ChildProcess sim(STORK_SIM_EXE, SimArgs("lockstep", lockstep_seconds), env, logs + "_ls_sim");
+    const RtCommand sc = Rt(STORK_SIM_EXE, SimArgs("lockstep", lockstep_seconds), 80, true);
+    ChildProcess sim(sc.path, sc.args, env, logs + "_ls_sim");
     stork::msg::JointCommand c;
     std::int64_t first_ns = 0, last_ns = 0;
     std::uint64_t first_tick = 0, last_tick = 0;
@@ -164,6 +189,11 @@ int main(int argc, char** argv) {
               realtime_seconds, *p50, p90.value_or(0.0), *p99, p999.value_or(0.0), max.value_or(0.0),
               *stale);
   std::printf("bench_stack: lockstep %llu ticks: rtf %.3f\n", static_cast<unsigned long long>(lock_ticks), rtf);
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
+  std::printf("bench_stack: realtime scheduling %s; simulator overruns %.0f; robot %s; load average %.2f\n",
+              RtPermitted() ? "SCHED_FIFO + pinned" : "normal (chrt/taskset not permitted)",
+              overruns.value_or(-1.0), standing ? "standing" : "fallen", load[0]);
   if (!json.empty()) {
     std::ofstream f(json);
     f << "{\n"
@@ -172,6 +202,10 @@ int main(int argc, char** argv) {
       << "  \"sensor_to_torque_us_p999\": " << p999.value_or(0.0) << ",\n"
       << "  \"sensor_to_torque_us_max\": " << max.value_or(0.0) << ",\n"
       << "  \"stack_realtime_stale_command_ticks\": " << *stale << ",\n"
+      << "  \"stack_realtime_overruns\": " << overruns.value_or(-1.0) << ",\n"
+      << "  \"stack_realtime_standing\": " << (standing ? 1 : 0) << ",\n"
+      << "  \"stack_rt_scheduling\": " << (RtPermitted() ? 1 : 0) << ",\n"
+      << "  \"stack_loadavg_1m\": " << load[0] << ",\n"
       << "  \"lockstep_rtf\": " << rtf << "\n"
       << "}\n";
     if (!f) {

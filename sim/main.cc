@@ -57,6 +57,7 @@ struct RuntimeConfig {
   int wait_ground_truth_readers = 0;    ///< lockstep: also wait for this many GroundTruth readers
   int wait_sensor_readers = 1;          ///< wait for this many SensorData readers before tick 0
   int realtime_max_age_ticks = 3;       ///< realtime: oldest command tick still applied (ZOH) [ticks]
+  int realtime_warmup_ticks = 100;      ///< realtime: first ticks run lockstep-like (see Warmup) [ticks]
   std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
   /// realtime safe mode when no usable command arrives: false = PD hold of the joint angles at
   /// its start (sim.yaml stance kp/kd), true = the core's joint damping
@@ -66,13 +67,15 @@ struct RuntimeConfig {
 void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   auto root = stork::config::Section::LoadFile(path);
   root.RejectUnknownKeys({"command_timeout", "strict", "startup_timeout", "wait_ground_truth_readers",
-                          "wait_sensor_readers", "realtime_max_age_ticks", "qos_file", "safe_mode"});
+                          "wait_sensor_readers", "realtime_max_age_ticks", "realtime_warmup_ticks", "qos_file",
+                          "safe_mode"});
   root.Get("command_timeout", rt.command_timeout, stork::config::Positive());
   root.Get("strict", rt.strict);
   root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
   root.Get("wait_ground_truth_readers", rt.wait_ground_truth_readers, stork::config::InRange(0, 64));
   root.Get("wait_sensor_readers", rt.wait_sensor_readers, stork::config::InRange(1, 64));
   root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
+  root.Get("realtime_warmup_ticks", rt.realtime_warmup_ticks, stork::config::InRange(1, 100000));
   root.Get("qos_file", rt.qos_file);
   std::string safe = rt.safe_mode_damping ? "damping" : "hold";
   root.Get("safe_mode", safe);
@@ -106,6 +109,7 @@ struct ShellCounters {
   std::uint64_t unusable_commands = 0;  ///< realtime: commands too old (or future) when taken
   std::uint64_t rejected_logged = 0;    ///< realtime: core rejections (first 10 logged)
   std::uint64_t resyncs = 0;            ///< realtime: slot clock reset after a stall > 10 slots
+  std::uint64_t warmup_timeouts = 0;    ///< realtime: warm-up ticks without their command
   std::uint64_t held_ticks = 0;         ///< realtime: ticks that re-applied the newest command (ZOH)
   std::uint64_t overruns = 0;           ///< realtime: ticks that ended after their wall-clock slot
   /// realtime: ticks whose applied command was computed from SensorData more than
@@ -216,9 +220,42 @@ class SimProcess {
   void RecordLatency(const stork::msg::JointCommand& cmd, std::int64_t arrival_ns) {
     const std::uint64_t ct = cmd.header().tick();
     if (ct > sim_.tick() || sim_.tick() - ct >= kSentRing) return;
-    if (latency_ns_.size() < kMaxLatencySamples) {
-      latency_ns_.push_back(arrival_ns - sensor_sent_ns_[ct % kSentRing]);
+    const std::int64_t ns = arrival_ns - sensor_sent_ns_[ct % kSentRing];
+    if (latency_ns_.size() < kMaxLatencySamples) latency_ns_.push_back(ns);
+    // Per-minute histogram (10 us bins, the last one open): no allocation, no sort in the loop.
+    const std::size_t bin = static_cast<std::size_t>(std::clamp<std::int64_t>(ns / 10'000, 0, kBins - 1));
+    ++minute_hist_[bin];
+    ++minute_samples_;
+  }
+
+  /// Realtime, once a simulated minute: that minute's sensor-to-torque p50/p99/max (from the
+  /// histogram, to 10 us), stale ticks and overruns, one log line (deploy/stork soak reads it).
+  void MinuteReport() {
+    const auto pct = [&](double p) {
+      const auto want = static_cast<std::uint64_t>(p * static_cast<double>(minute_samples_));
+      std::uint64_t n = 0;
+      for (std::size_t b = 0; b < kBins; ++b) {
+        n += minute_hist_[b];
+        if (n > want) return 10.0 * static_cast<double>(b + 1);
+      }
+      return 10.0 * kBins;
+    };
+    double max_us = 0.0;
+    for (std::size_t b = kBins; b-- > 0;) {
+      if (minute_hist_[b] > 0) {
+        max_us = 10.0 * static_cast<double>(b + 1);
+        break;
+      }
     }
+    ++minutes_;
+    spdlog::info("minute {}: sensor-to-torque us p50 {:.0f} p99 {:.0f} max {:.0f} ({} samples); stale "
+                 "command ticks {}; overruns {}",
+                 minutes_, pct(0.5), pct(0.99), max_us, minute_samples_,
+                 counters_.stale_command_ticks - minute_stale0_, counters_.overruns - minute_overruns0_);
+    minute_hist_.fill(0);
+    minute_samples_ = 0;
+    minute_stale0_ = counters_.stale_command_ticks;
+    minute_overruns0_ = counters_.overruns;
   }
 
   /// Percentile p (0..1) of the recorded latencies [us] (sorts a copy; exit summary only).
@@ -367,13 +404,48 @@ class SimProcess {
         Publish();  // again: a reader may have matched only now (VOLATILE: the first was lost)
         continue;
       }
-      RecordLatency(command_msg_, stork::dds::SteadyNowNs());
-      pending_ = command_msg_;
-      have_pending_ = true;
-      return true;
+      if (command_msg_.header().tick() != 0) continue;
+      Apply(command_msg_, 0);
+      sim_.Step();
+      FinishTick();
+      Publish();
+      return Warmup();
     }
     if (!g_stop) spdlog::error("realtime: no JointCommand for tick 0 within {} s", rt_.startup_timeout);
     return false;
+  }
+
+  /// Warm-up: the first realtime_warmup_ticks ticks each wait for their own command (bounded by
+  /// command_timeout; the safe mode if none), as in lockstep, so the realtime clock starts with
+  /// every process past its first, slowest ticks (first solves, page faults, late discovery).
+  /// These ticks are counted in neither the stale ticks nor the latency figures.
+  bool Warmup() {
+    const auto timeout = std::chrono::nanoseconds(static_cast<std::int64_t>(rt_.command_timeout * 1e9));
+    while (!g_stop && sim_.tick() < static_cast<std::uint64_t>(rt_.realtime_warmup_ticks)) {
+      const std::uint64_t k = sim_.tick();
+      ServiceDisturbances();
+      bool applied = false;
+      const auto until = std::chrono::steady_clock::now() + timeout;
+      while (!applied && !g_stop && std::chrono::steady_clock::now() < until) {
+        if (!node_.command.WaitTake(command_msg_, std::chrono::milliseconds(10))) continue;
+        if (command_msg_.header().tick() == k) {
+          Apply(command_msg_, k);
+          hold_ = command_msg_;  // the realtime loop starts by holding the last warm-up command
+          have_warm_hold_ = true;
+          applied = true;
+        }
+      }
+      if (!applied) {
+        ++counters_.warmup_timeouts;
+        sim_.ApplyFallback();
+      }
+      sim_.Step();
+      FinishTick();
+      Publish();
+    }
+    spdlog::info("realtime clock starts at tick {} ({} warm-up ticks without their command)",
+                 sim_.tick(), counters_.warmup_timeouts);
+    return !g_stop;
   }
 
   /// Safe-mode torque of this tick: a PD hold of the joint angles measured when the safe mode
@@ -403,9 +475,9 @@ class SimProcess {
     latency_ns_.reserve(std::min<std::size_t>(max_ticks > 0 ? max_ticks + 1 : 600'000, kMaxLatencySamples));
     if (!AwaitFirstCommand()) return g_stop ? kExitOk : kExitFailure;
     std::int64_t slot = stork::dds::SteadyNowNs();
-    bool have_hold = false;
+    bool have_hold = have_warm_hold_;
     bool in_safe = false;
-    std::uint64_t hold_tick = 0;
+    std::uint64_t hold_tick = have_hold ? hold_.header().tick() : 0;
     std::int64_t hold_arrival_ns = 0;
     int last_writers = node_.command.events().matched;
     command_watch_.Arm(slot);
@@ -485,6 +557,7 @@ class SimProcess {
       sim_.Step();
       FinishTick();
       Publish();
+      if (sim_.tick() % kTicksPerMinute == 0) MinuteReport();
       // Absolute-time sleep to the next 1 ms slot; resynchronise after a long stall.
       slot += period_ns;
       const std::int64_t after = stork::dds::SteadyNowNs();
@@ -540,6 +613,8 @@ class SimProcess {
                   static_cast<unsigned long long>(c.max_safe_detect_ticks));
       std::printf("  unusable commands     %llu (older than %d ticks or from the future when taken)\n",
                   static_cast<unsigned long long>(c.unusable_commands), rt_.realtime_max_age_ticks);
+      std::printf("  warm-up               %d ticks before the realtime clock (%llu without their command)\n",
+                  rt_.realtime_warmup_ticks, static_cast<unsigned long long>(c.warmup_timeouts));
       std::printf("  overruns              %llu (clock resynchronised %llu times)\n",
                   static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.resyncs));
       std::printf("  stale command ticks   %llu (applied command > %d ticks old or none; max age %llu)\n",
@@ -584,11 +659,16 @@ class SimProcess {
   stork::msg::JointCommand pending_;      ///< realtime: newest command taken while waiting
   stork::msg::JointCommand scratch_cmd_;
   bool have_pending_ = false;
+  bool have_warm_hold_ = false;  ///< realtime: hold_ is the last warm-up command
   static constexpr std::uint64_t kStaleCommandTicks = 2;  ///< issue 4: no applied command older
   static constexpr std::int64_t kWakeMarginNs = 50'000;   ///< stop waiting this long before a slot
   static constexpr std::uint64_t kSentRing = 256;         ///< SensorData sent_ns kept per tick
   static constexpr std::size_t kMaxLatencySamples = 4'000'000;
   std::array<std::int64_t, kSentRing> sensor_sent_ns_{};
+  static constexpr std::int64_t kBins = 2000;  ///< per-minute latency histogram: 10 us bins to 20 ms
+  static constexpr std::uint64_t kTicksPerMinute = 60'000;
+  std::array<std::uint64_t, kBins> minute_hist_{};
+  std::uint64_t minute_samples_ = 0, minute_stale0_ = 0, minute_overruns0_ = 0, minutes_ = 0;
   stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
   std::array<double, stork::kNumJoints> safe_tau_{};
   std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]
@@ -612,7 +692,8 @@ int DoMain(int argc, char** argv) {
                  "else in the source tree)");
   app.add_option("--runtime-config", runtime_path,
                  "process settings YAML: command_timeout, strict, startup_timeout, "
-                 "wait_ground_truth_readers, realtime_max_age_ticks, qos_file, safe_mode");
+                 "wait_ground_truth_readers, realtime_max_age_ticks, realtime_warmup_ticks, "
+                 "qos_file, safe_mode");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
       ->check(stork::cli::NonNegative());
