@@ -113,7 +113,7 @@ struct GroundContactParams {
   double radius = 0.01;
   FrictionModel friction = FrictionModel::kBristle;
   double tangential_stiffness_ratio = 2.0 / 3.0;  ///< k_t / k_n (Mindlin: 2 (1 - nu) / (2 - nu))
-  double tangential_dissipation = 1.0;            ///< c_t [s/m]: damping = k_t c_t d
+  double tangential_dissipation = 5.0;            ///< c_t [s/m]: damping = k_t c_t d
 };
 
 /// Sole spheres against the ground half-space z <= 0. Normal force: Hunt-Crossley (above).

@@ -42,7 +42,7 @@ struct GroundContactConfig {
   /// rubber, nu = 0.5) [-]
   double tangential_stiffness_ratio = 2.0 / 3.0;
   /// bristle: tangential damping k_t c_t d, the normal law's c for the spring [s/m]
-  double tangential_dissipation = 1.0;
+  double tangential_dissipation = 5.0;
   double sphere_radius = 0.01;       ///< radius of each sole sphere [m]; touches the sole plane
   int points_x = 3;                  ///< spheres along the sole length, corners included (>= 2)
   int points_y = 2;                  ///< spheres across the sole width, corners included (>= 2)

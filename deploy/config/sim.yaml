@@ -19,7 +19,7 @@ ground_contact:                  # sole spheres vs the ground half-space z <= 0
   viscous_friction: 0.0          # mu_v [s/m]
   friction: bristle              # bristle (elastic stick-slip, anchored springs) | regularised (Simbody's Stribeck law)
   tangential_stiffness_ratio: 0.6666666666666666  # bristle: k_t / k_n (Mindlin 2(1-nu)/(2-nu), rubber nu = 0.5) [-]
-  tangential_dissipation: 1.0    # bristle: spring damping k_t c_t d [s/m]
+  tangential_dissipation: 5.0    # bristle: spring damping k_t c_t d (tau = c_t d ~ 3.5 ms: sway damping ratio ~0.2) [s/m]
   transition_velocity: 0.01      # bristle: sliding sticks again below this slip speed; regularised: slip speed of peak friction [m/s]
   sphere_radius: 0.01            # [m]; lowest point on the sole plane
   points_x: 3                    # spheres along the sole rim, corners included [-]
