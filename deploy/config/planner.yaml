@@ -2,7 +2,10 @@
 # the defaults shown here. Units: m, s, kg. Equation numbers are the paper's (../shared/seed/).
 
 urdf: ../../sim/models/stork_biped.urdf  # robot model, relative to this file
-stance_foot: left        # left | right: the foot the robot stands on (the other one swings)
+stand_config: wbc.yaml   # the WBC config (relative to this file): the stance foot and the CoM
+                         # target come from its stand/contact sections (stand_reference.h), the
+                         # one place they are set; stance_foot, reference.com_height and
+                         # reference.sole_centre_in_foot are then not allowed here
 control_period: 0.001    # time between two RobotStates [s] (1 kHz)
 model_from_urdf: true    # take m_b, m_st, m_sw and l_x, l_y, l_z from the URDF (overrides tpmpc.*)
 use_com_offset: true     # add (measured CoM - three-particle CoM) to D of (9), per tick
@@ -28,8 +31,6 @@ tpmpc:
     R_swing: [0.01, 0.01, 0.01]       # swing foot acceleration input [s^4/m^2], > 0
 
 reference:               # hold references and phases (hold_reference.h)
-  com_height: 0.60                    # CoM target above the stance sole centre [m]
-  sole_centre_in_foot: [0.02, 0.0, -0.05]  # sole centre from the stance foot frame origin [m]
   swing_reference: capture            # capture: swing foot where the hold starts; offset: below
   swing_offset: [0.0, 0.20, 0.10]     # offset mode: from the stance foot frame, x fwd, y to the swing side, z up [m]
   min_lift_height: 0.03               # swing foot frame above the stance foot frame before the hold [m]

@@ -3,7 +3,9 @@
 #include <fstream>
 
 #include "estimator_config.h"
-#include "in_process_loop.h"  // SampleSwingPlan
+#include "in_process_loop.h"
+#include "stand_reference.h"
+#include "swing_plan_sampling.h"
 #include "planner_config.h"
 #include "sim/sim_config.h"
 
@@ -39,12 +41,7 @@ ControllerStack::ControllerStack(const std::string& dir, wbc::Scheme scheme,
     planner::PlannerConfig pcfg =
         planner_config ? *planner_config : planner::LoadPlannerConfig(Join(dir, "planner.yaml"));
     // The planner's CoM reference must be the WBC's: the same stance foot and CoM target.
-    const double side = wcfg.stand.stance == Foot::kLeft ? 1.0 : -1.0;
-    pcfg.tpmpc.stance = wcfg.stand.stance;
-    pcfg.reference.sole_centre_in_foot =
-        Eigen::Vector3d(wcfg.contact.sole_centre_x + wcfg.stand.com_offset.x(),
-                        -side * wcfg.stand.com_offset.y(), -wcfg.contact.sole_depth);
-    pcfg.reference.com_height = wcfg.stand.com_offset.z();
+    planner::ApplyStandReference(wcfg, pcfg);
     planner_ = std::make_unique<planner::SwingPlanner>(pcfg);
   }
   Reset();

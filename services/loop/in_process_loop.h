@@ -18,6 +18,7 @@
 #include "controller_stack.h"
 #include "estimator.h"
 #include "sim/simulator.h"
+#include "swing_plan_sampling.h"
 #include "swing_planner.h"
 #include "whole_body_controller.h"
 
@@ -105,8 +106,8 @@ class InProcessLoop {
   std::vector<JointVector> commands_;
 };
 
-/// The swing reference at `lookahead` seconds into a plan (constant-acceleration segments).
-wbc::SwingReference SampleSwingPlan(const planner::SwingPlanResult& plan, double lookahead);
+/// The swing reference at `lookahead` seconds into a plan: stork_wbc_core's (swing_plan_sampling.h).
+using wbc::SampleSwingPlan;
 
 /// Largest ball mass in [lo, hi] that `survives(mass)` accepts, by bisection to `tolerance`;
 /// assumes monotonic survival. Returns lo - 1 if lo is not survived.

@@ -7,11 +7,12 @@ target_link_libraries(stork_planner_core
   PUBLIC stork_qp stork_types Eigen3::Eigen
   PRIVATE stork_config stork_warnings)
 
-# stork_planner: the service core, robot state -> particles (forward kinematics) -> TP-MPC (no DDS).
-add_library(stork_planner STATIC particle_state.cc swing_planner.cc)
+# stork_planner: the service core, robot state -> particles (forward kinematics) -> TP-MPC, and
+# the stance/CoM references taken from the WBC's config (stand_reference.h) (no DDS).
+add_library(stork_planner STATIC particle_state.cc swing_planner.cc stand_reference.cc)
 target_include_directories(stork_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stork_planner
-  PUBLIC stork_planner_core stork_dynamics stork_model stork_types
+  PUBLIC stork_planner_core stork_wbc_core stork_dynamics stork_model stork_types
   PRIVATE stork_warnings)
 
 # The process: IDL <-> core conversions and a thin main.

@@ -22,6 +22,7 @@
 #include "log/log.h"
 #include "planner_config.h"
 #include "planner_conversions.h"
+#include "stand_reference.h"
 #include "swing_planner.h"
 
 namespace {
@@ -139,7 +140,7 @@ int DoMain(int argc, char** argv) {
   std::unique_ptr<stork::planner::SwingPlanner> planner;
   try {
     planner = std::make_unique<stork::planner::SwingPlanner>(
-        stork::planner::LoadPlannerConfig(config_path));
+        stork::planner::LoadPlannerConfigWithStand(config_path));
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return kExitUsage;

@@ -11,11 +11,29 @@ using config::Section;
 
 PlannerConfig Parse(const Section& root) {
   PlannerConfig cfg;
-  root.RejectUnknownKeys({"urdf", "stance_foot", "control_period", "model_from_urdf",
-                          "use_com_offset", "tpmpc", "reference"});
+  root.RejectUnknownKeys({"urdf", "stand_config", "stance_foot", "control_period",
+                          "model_from_urdf", "use_com_offset", "tpmpc", "reference"});
   cfg.urdf = "../../sim/models/stork_biped.urdf";
   root.Get("urdf", cfg.urdf);
   cfg.urdf = root.ResolvePath(cfg.urdf);
+  if (root.Has("stand_config")) {
+    root.Get("stand_config", cfg.stand_config);
+    if (cfg.stand_config.empty()) root.Fail("stand_config", "must name a file");
+    cfg.stand_config = root.ResolvePath(cfg.stand_config);
+    // One place for the stance foot and the CoM target: the WBC's file.
+    if (root.Has("stance_foot")) {
+      root.Fail("stance_foot", "comes from stand_config (" + cfg.stand_config +
+                                   ": stand.stance_foot); remove it here");
+    }
+    const Section r = root.Sub("reference");
+    for (const char* key : {"com_height", "sole_centre_in_foot"}) {
+      if (r.Has(key)) {
+        r.Fail(key, "comes from stand_config (" + cfg.stand_config +
+                        ": stand.com_offset, contact.sole_centre_x, contact.sole_depth); remove it "
+                        "here");
+      }
+    }
+  }
   std::string stance = "left";
   root.GetChoice("stance_foot", stance, {"left", "right"});
   cfg.tpmpc.stance = stance == "left" ? Foot::kLeft : Foot::kRight;

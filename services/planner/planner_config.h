@@ -22,9 +22,15 @@ struct PlannerConfig {
   TpmpcParams tpmpc;
   /// Hold references and phases; `control_period` is set from the top-level field.
   HoldReferenceParams reference;
+  /// The WBC config whose stand target the TP-MPC aims at (resolved path; empty: none). When
+  /// set, the stance foot and the CoM target (`tpmpc.stance`, `reference.sole_centre_in_foot`,
+  /// `reference.com_height`) come from it (stand_reference.h: LoadPlannerConfigWithStand,
+  /// ApplyStandReference), and the file must not set them itself.
+  std::string stand_config;
 };
 
-/// Reads `path`; fields left out keep their defaults. Throws config::ConfigError.
+/// Reads `path`; fields left out keep their defaults. Throws config::ConfigError. Does not read
+/// stand_config (stand_reference.h does, in the stork_planner library).
 PlannerConfig LoadPlannerConfig(const std::string& path);
 /// The same from YAML text (`name` stands for the file in messages; paths resolve from base_dir).
 PlannerConfig LoadPlannerConfigString(const std::string& text, const std::string& name,

@@ -34,7 +34,7 @@
 #include "dds/reader.h"
 #include "dds/watchdog.h"
 #include "dds/writer.h"
-#include "in_process_loop.h"
+#include "swing_plan_sampling.h"
 #include "log/cli.h"
 #include "log/log.h"
 #include "wbc_config.h"
@@ -215,7 +215,7 @@ class WbcProcess {
         return nullptr;
       }
       const double age = static_cast<double>(k - plan_tick_) * controller_.config().control_period;
-      reference_ = stork::loop::SampleSwingPlan(plan_, lookahead + age);
+      reference_ = stork::wbc::SampleSwingPlan(plan_, lookahead + age);
       return &reference_;
     }
     // Lockstep: every SwingPlan arrives, in order; the one of tick k follows RobotState k.
@@ -242,7 +242,7 @@ class WbcProcess {
       return nullptr;
     }
     if (!plan_.valid) return nullptr;
-    reference_ = stork::loop::SampleSwingPlan(plan_, lookahead);
+    reference_ = stork::wbc::SampleSwingPlan(plan_, lookahead);
     return &reference_;
   }
 

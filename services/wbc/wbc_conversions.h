@@ -2,7 +2,7 @@
 // stork-wbc's one file of IDL <-> WBC-core conversions. RobotState -> FloatingBaseState and
 // TorqueCommand -> JointCommand are the shared ones of common/dds/conversions.h; this adds the
 // SwingPlan in (as the planner core's SwingPlanResult, so the swing reference is sampled by the same
-// function as in the in-process loop, stork::loop::SampleSwingPlan) and the diagnostics out.
+// function as in the in-process loop, stork::wbc::SampleSwingPlan) and the diagnostics out.
 
 #include <robot_state.h>
 #include <swing_plan.h>

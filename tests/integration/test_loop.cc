@@ -82,3 +82,28 @@ TEST_CASE("tpmpc survives a front ball that wbc-only does not", "[integration][l
   CHECK(tp.survived);
   CHECK(!wo.survived);
 }
+
+// The same for the side ball (issue 4, item 2, side direction), perfect state: 1.2 kg lies between
+// the two schemes' limits. Bisections (docs/wbc.md, sim of commit 5e6566c, tol 0.05 kg): tpmpc
+// survives 1.228 kg and fails 1.270 kg (stance_slipped); wbc-only survives 1.144 kg and fails
+// 1.186 and 1.228 kg (swing_touchdown). The window is thin (tpmpc margin ~0.03 kg, wbc-only
+// ~0.015 kg): a change of the simulator or the gains may close it, which this test is there to
+// show. 8 s simulated per scheme.
+TEST_CASE("tpmpc survives a side ball that wbc-only does not", "[integration][loop]") {
+  auto run = [](stork::wbc::Scheme scheme) {
+    stork::loop::LoopOptions o = Options(scheme, 8.0);
+    o.ball = true;
+    o.ball_mass = 1.2;
+    o.ball_from = stork::sim::BallFrom::kSide;
+    o.hit_time = 4.0;
+    stork::loop::InProcessLoop loop(o);
+    return loop.Run();
+  };
+  const stork::loop::LoopSummary tp = run(stork::wbc::Scheme::kTpmpc);
+  const stork::loop::LoopSummary wo = run(stork::wbc::Scheme::kWbcOnly);
+  INFO("tpmpc: " << tp.ToJson() << "wbc-only: " << wo.ToJson());
+  CHECK(tp.impulse > 4.0);
+  CHECK(tp.survived);
+  CHECK(!wo.survived);
+  CHECK(wo.failure != "no_one_foot_stance");
+}

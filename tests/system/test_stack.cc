@@ -2,8 +2,9 @@
 // stork-sim as four processes over DDS.
 //   - lockstep: a 5 s ball-impact scenario gives a JointCommand stream identical (bitwise) to the
 //     in-process loop's for the same scenario and configs (issue 4, item 3);
-//   - realtime: 12 s with all processes; the simulator's count of ticks whose applied command is
-//     more than 2 ticks old is small, and the sensor-to-torque latency distribution is printed.
+//   - realtime: 20 s with all processes under the realtime scheduling of `deploy/stork up`, a 2 kg
+//     frontal ball at 8 s; the simulator's count of ticks whose applied command is more than 2
+//     ticks old stays under 1 %, the robot stands, the latency distribution is printed.
 // Each test uses its own DDS domain, bounds its run time and stops what it started by PID.
 
 #include <chrono>
@@ -28,6 +29,7 @@
 #include "dds/writer.h"
 #include "dds/conversions.h"
 #include "in_process_loop.h"
+#include "stand_reference.h"
 #include "planner_conversions.h"
 #include "wbc_conversions.h"
 #include "process.h"
@@ -40,6 +42,26 @@ namespace {
 
 const std::string kConfigDir = std::string(STORK_SOURCE_DIR) + "/deploy/config";
 
+/// Realtime scheduling as `deploy/stork up` does it (docs/realtime.md): `chrt -f PRIO taskset -c
+/// CPUS exe args...` where permitted (the simulator alone on the last CPU, the services on the
+/// others), else the plain command.
+struct RtCommand {
+  std::string path;
+  std::vector<std::string> args;
+};
+bool RtPermitted() {
+  static const bool ok = std::system("chrt -f 1 true >/dev/null 2>&1 && taskset -c 0 true >/dev/null 2>&1") == 0;
+  return ok;
+}
+RtCommand Rt(const std::string& exe, std::vector<std::string> args, int prio, bool sim, bool rt) {
+  const unsigned n = std::thread::hardware_concurrency();
+  if (!rt || !RtPermitted() || n < 2) return {exe, std::move(args)};
+  const std::string cpus = sim ? std::to_string(n - 1) : "0-" + std::to_string(n - 2);
+  std::vector<std::string> a{"-f", std::to_string(prio), "taskset", "-c", cpus, exe};
+  a.insert(a.end(), args.begin(), args.end());
+  return {"/usr/bin/chrt", a};
+}
+
 std::map<std::string, std::string> Env(int domain) {
   return {{"STORK_DOMAIN_ID", std::to_string(domain)}};
 }
@@ -50,16 +72,10 @@ std::string Fmt(double v) {
   return buf;
 }
 
-/// planner.yaml with the overrides the in-process loop applies on top of it (the planner's CoM
-/// reference made the WBC's: the same stance foot, sole centre + CoM offset and CoM height;
-/// services/loop/in_process_loop.cc). stork-planner reads only its own file, so the DDS run gets
-/// them through a derived copy. Returns the path of the copy.
+/// planner.yaml as a copy in `dir` with its relative paths made absolute (urdf, stand_config).
+/// stork-planner takes the stance foot and CoM target from stand_config (wbc.yaml), as the
+/// in-process loop does (stand_reference.h). Returns the path of the copy.
 std::string DerivedPlannerConfig(const std::string& dir) {
-  const stork::wbc::WbcConfig w = stork::wbc::LoadWbcConfig(kConfigDir + "/wbc.yaml");
-  const double side = w.stand.stance == stork::Foot::kLeft ? 1.0 : -1.0;
-  const double sx = w.contact.sole_centre_x + w.stand.com_offset.x();
-  const double sy = -side * w.stand.com_offset.y();
-  const double sz = -w.contact.sole_depth;
   std::ifstream in(kConfigDir + "/planner.yaml");
   REQUIRE(in.good());
   std::ostringstream out;
@@ -69,19 +85,13 @@ std::string DerivedPlannerConfig(const std::string& dir) {
     if (line.rfind("urdf:", 0) == 0) {
       line = "urdf: " + std::string(STORK_SOURCE_DIR) + "/sim/models/stork_biped.urdf";
       ++replaced;
-    } else if (line.rfind("stance_foot:", 0) == 0) {
-      line = std::string("stance_foot: ") + (w.stand.stance == stork::Foot::kLeft ? "left" : "right");
-      ++replaced;
-    } else if (line.rfind("  com_height:", 0) == 0) {
-      line = "  com_height: " + Fmt(w.stand.com_offset.z());
-      ++replaced;
-    } else if (line.rfind("  sole_centre_in_foot:", 0) == 0) {
-      line = "  sole_centre_in_foot: [" + Fmt(sx) + ", " + Fmt(sy) + ", " + Fmt(sz) + "]";
+    } else if (line.rfind("stand_config:", 0) == 0) {
+      line = "stand_config: " + kConfigDir + "/wbc.yaml";
       ++replaced;
     }
     out << line << '\n';
   }
-  REQUIRE(replaced == 4);
+  REQUIRE(replaced == 2);
   const std::string path = dir + "/planner_derived.yaml";
   std::ofstream(path) << out.str();
   return path;
@@ -89,22 +99,23 @@ std::string DerivedPlannerConfig(const std::string& dir) {
 
 /// The three services; `extra` goes to every one. Started in pipeline order.
 struct Services {
-  Services(int domain, const std::string& mode, const std::string& logs, const std::string& planner_cfg) {
+  /// `rt`: the realtime scheduling of `deploy/stork up` (realtime case only).
+  Services(int domain, const std::string& mode, const std::string& logs, const std::string& planner_cfg,
+           bool rt = false) {
     const auto env = Env(domain);
-    estimator = std::make_unique<ChildProcess>(
-        STORK_ESTIMATOR_EXE,
-        std::vector<std::string>{"--mode", mode, "--estimator", "kf", "--config",
-                                 kConfigDir + "/estimator.yaml", "--log-level", "warn"},
-        env, logs + "_estimator");
-    planner = std::make_unique<ChildProcess>(
-        STORK_PLANNER_EXE,
-        std::vector<std::string>{"--mode", mode, "--config", planner_cfg, "--log-level", "warn"}, env,
-        logs + "_planner");
-    wbc = std::make_unique<ChildProcess>(
-        STORK_WBC_EXE,
-        std::vector<std::string>{"--mode", mode, "--scheme", "tpmpc", "--config",
-                                 kConfigDir + "/wbc.yaml", "--log-level", "warn"},
-        env, logs + "_wbc");
+    const RtCommand e = Rt(STORK_ESTIMATOR_EXE,
+                           {"--mode", mode, "--estimator", "kf", "--config",
+                            kConfigDir + "/estimator.yaml", "--log-level", "warn"},
+                           65, false, rt);
+    estimator = std::make_unique<ChildProcess>(e.path, e.args, env, logs + "_estimator");
+    const RtCommand p = Rt(STORK_PLANNER_EXE,
+                           {"--mode", mode, "--config", planner_cfg, "--log-level", "warn"}, 60, false, rt);
+    planner = std::make_unique<ChildProcess>(p.path, p.args, env, logs + "_planner");
+    const RtCommand w = Rt(STORK_WBC_EXE,
+                           {"--mode", mode, "--scheme", "tpmpc", "--config", kConfigDir + "/wbc.yaml",
+                            "--log-level", "warn"},
+                           70, false, rt);
+    wbc = std::make_unique<ChildProcess>(w.path, w.args, env, logs + "_wbc");
   }
   void Stop() {
     if (wbc) wbc->Stop();
@@ -270,7 +281,8 @@ TEST_CASE("diagnostic: replay the DDS lockstep run's inputs through the cores", 
   REQUIRE(rec.states.size() >= 5000);
   REQUIRE(rec.plans.size() >= 5000);
   const std::string dir = stork::test::TestLogDir();
-  stork::planner::SwingPlanner replay(stork::planner::LoadPlannerConfig(DerivedPlannerConfig(dir)));
+  stork::planner::SwingPlanner replay(
+      stork::planner::LoadPlannerConfigWithStand(DerivedPlannerConfig(dir)));
   // The loop's way: planner.yaml, then the WBC's stance and CoM reference written over it.
   const stork::wbc::WbcConfig w = stork::wbc::LoadWbcConfig(kConfigDir + "/wbc.yaml");
   stork::planner::PlannerConfig pcfg = stork::planner::LoadPlannerConfig(kConfigDir + "/planner.yaml");
@@ -349,19 +361,37 @@ TEST_CASE("diagnostic: replay the DDS lockstep run's inputs through the cores", 
 
 TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old and report latency",
           "[system]") {
-  constexpr double kDuration = 12.0;
+  constexpr double kDuration = 20.0;
   const int domain = stork::test::TestDomainId(1);
   setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   const std::string logs = stork::test::TestLogDir() + "/stack_realtime";
   const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
 
-  Services services(domain, "realtime", logs, planner_cfg);
+  Services services(domain, "realtime", logs, planner_cfg, true);
   std::this_thread::sleep_for(1000ms);  // the services build their models before the simulator starts
-  ChildProcess sim(STORK_SIM_EXE,
-                   {"--mode", "realtime", "--duration", Fmt(kDuration), "--config",
-                    kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "warn"},
-                   Env(domain), logs + "_sim");
-  std::optional<int> sim_rc = sim.WaitExit(90000ms);
+  const RtCommand sc = Rt(STORK_SIM_EXE,
+                          {"--mode", "realtime", "--duration", Fmt(kDuration), "--config",
+                           kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "info"},
+                          80, true, true);
+  ChildProcess sim(sc.path, sc.args, Env(domain), logs + "_sim");
+  // A 2 kg frontal ball in the one-foot stance (t = 8 s).
+  {
+    stork::dds::ParticipantOptions po;
+    po.mode = stork::dds::Mode::kRealtime;
+    stork::dds::Participant participant(po);
+    stork::dds::Writer<stork::msg::Disturbance> disturb(participant);
+    REQUIRE(disturb.WaitMatched(1, 30000ms));
+    std::this_thread::sleep_for(300ms);
+    stork::msg::Disturbance ball;
+    ball.id(9);
+    ball.kind(stork::msg::DISTURBANCE_BALL);
+    ball.start_time(8.0);
+    ball.ball_mass(2.0);
+    ball.ball_from(stork::msg::BALL_FROM_FRONT);
+    REQUIRE(disturb.Write(ball));
+    std::this_thread::sleep_for(500ms);
+  }
+  std::optional<int> sim_rc = sim.WaitExit(120000ms);
   if (!sim_rc) sim_rc = sim.Stop();
   services.Stop();
   const std::string out = sim.Stdout();
@@ -382,12 +412,13 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
               out.substr(line, out.find('\n', line) - line).c_str());
   std::fflush(stdout);
   CHECK(*ticks == Approx(kDuration * 1000.0).margin(1.0));
-  // Bound: 30 % of the ticks. This is a regression bound, not the issue's target (none): it fails
-  // for a broken pipeline (lost or late commands: ~100 %), but tolerates CPU starvation. Measured
-  // on this shared 2-vCPU VM: 3-7 % at load 4-5 from other developers' builds and sweeps, 15 %
-  // with a second four-process stack running beside the test, 86 % with a full build beside it;
-  // stork-sim itself misses 44-82 % of its 1 ms slots (overruns) - four processes, Fast DDS's
-  // threads and the other load on two cores, no realtime priorities (docs/stack.md).
-  CHECK(*stale <= 0.30 * *ticks);
+  CHECK(sim.Stderr().find("disturbance 9 accepted") != std::string::npos);
+  CHECK(out.find(" standing\n") != std::string::npos);  // the simulator's final-state line
+  // Bound: 1 % of the ticks, with the realtime scheduling of `deploy/stork up` (SCHED_FIFO +
+  // pinning, where permitted) and the simulator's warm-up. Measured (docs/realtime.md): 0-1 stale
+  // ticks in 15-20 s runs at load 6-9 from other developers' builds; 20 with a FIFO CPU hog
+  // (test_faults). The issue's target is 0; this is a regression bound that a broken pipeline
+  // (lost or late commands: ~100 %) or lost realtime scheduling (3-7 % measured before) fails.
+  CHECK(*stale <= 0.01 * *ticks);
   CHECK(*p50 > 0.0);
 }
