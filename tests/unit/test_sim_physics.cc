@@ -3,6 +3,7 @@
 // energy, and the sphere-box contact's measured impulse against the ball's momentum change.
 
 #include <cmath>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <Simbody.h>
@@ -144,4 +145,73 @@ TEST_CASE("impulse measured on a fixed box equals the ball's momentum change", "
     REQUIRE(dp.norm() > 0.5 * mass * 2.4);  // it did bounce
     CHECK((impulse_on_box + dp).norm() < 0.02 * dp.norm());
   }
+}
+
+namespace {
+// A 10 kg block on four sole spheres (the simulator's contact law), pushed horizontally at the
+// sole plane by f = ratio * mu_s * m g. Returns the block's x position at `t_check` and at the end
+// (2 s), and its x velocity at the end.
+struct BlockRun {
+  double x_check = 0, x_end = 0, v_end = 0;
+};
+BlockRun PushBlock(stork::sim::FrictionModel model, double ratio, double t_check) {
+  using namespace stork::sim;
+  MultibodySystem system;
+  SimbodyMatterSubsystem matter(system);
+  GeneralForceSubsystem forces(system);
+  Force::Gravity(forces, matter, -ZAxis, kG);
+  const double m = 10.0, r = 0.01;
+  MobilizedBody::Free block(matter.Ground(), Transform(),
+                            Body::Rigid(MassProperties(m, Vec3(0), Inertia::brick(0.11, 0.05, 0.05) * m)),
+                            Transform());
+  std::vector<SoleSphere> spheres;
+  for (const double x : {-0.1, 0.1}) {
+    for (const double y : {-0.05, 0.05}) spheres.push_back({0, block, Vec3(x, y, -0.05 + r)});
+  }
+  GroundContactParams p;
+  p.friction = model;
+  auto* ground = new GroundContactForce(forces, spheres, p);
+  Force::Custom(forces, ground);
+  const double push = ratio * p.static_friction * m * kG;
+  Force::ConstantForce(forces, block, Vec3(0, 0, -0.05), Vec3(push, 0, 0));
+  system.realizeTopology();
+  State s = system.getDefaultState();
+  const double depth = std::pow(m * kG / 4 / p.stiffness, 2.0 / 3.0);
+  block.setQToFitTranslation(s, Vec3(0, 0, 0.05 - depth));
+  auto integ = MakeIntegrator(system, IntegratorConfig());
+  integ->setPostStepHook([ground](State& st) { ground->UpdateAnchors(st); });
+  integ->initialize(s);
+  BlockRun out;
+  for (int k = 1; k <= 2000; ++k) {
+    StepTicks(*integ, 1);
+    if (k == static_cast<int>(std::lround(t_check / kTick))) {
+      system.realize(integ->getState(), Stage::Position);
+      out.x_check = block.getBodyOriginLocation(integ->getState())[0];
+    }
+  }
+  const State& st = integ->getState();
+  system.realize(st, Stage::Velocity);
+  out.x_end = block.getBodyOriginLocation(st)[0];
+  out.v_end = block.getBodyOriginVelocity(st)[0];
+  return out;
+}
+}  // namespace
+
+TEST_CASE("bristle friction holds a load below mu_s f_n without creep and slides above it",
+          "[unit][sim]") {
+  using stork::sim::FrictionModel;
+  // Half the static limit: the bristle springs deflect once (~0.25 mm) and then hold still; the
+  // regularised law creeps at about ratio * transition_velocity (5 mm/s).
+  const BlockRun stuck = PushBlock(FrictionModel::kBristle, 0.5, 0.5);
+  const BlockRun creep = PushBlock(FrictionModel::kRegularised, 0.5, 0.5);
+  INFO("bristle: x(0.5 s) " << stuck.x_check << " m, x(2 s) " << stuck.x_end
+                            << " m; regularised: " << creep.x_check << " -> " << creep.x_end);
+  CHECK(std::abs(stuck.x_end) < 1e-3);
+  CHECK(std::abs(stuck.x_end - stuck.x_check) < 1e-5);
+  CHECK(creep.x_end - creep.x_check > 3e-3);
+  // 1.2 x the static limit: it slides with a = (1.2 mu_s - mu_d) g.
+  const BlockRun slide = PushBlock(FrictionModel::kBristle, 1.2, 1.0);
+  const double a = (1.2 * 0.9 - 0.8) * kG;
+  INFO("sliding: v(2 s) " << slide.v_end << " m/s, expected about " << a * 2.0);
+  CHECK(slide.v_end == Approx(a * 2.0).epsilon(0.03));
 }
