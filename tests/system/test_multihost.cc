@@ -88,14 +88,32 @@ class TwoHosts {
   bool ok() const { return ok_; }
   const std::string& error() const { return error_; }
 
-  /// `ip netns exec NS exe args...` as a child (ip execs the command: the PID is the command's).
+  /// `ip netns exec NS [chrt -f PRIO taskset -c CPUS] exe args...` as a child (ip and chrt exec
+  /// the command: the PID is the command's). Scheduling as `deploy/stork up` does it
+  /// (docs/realtime.md) where permitted: prio > 0 = SCHED_FIFO; cpus empty = not pinned.
   std::unique_ptr<ChildProcess> Start(const std::string& ns, const std::string& exe,
                                       std::vector<std::string> args,
                                       const std::map<std::string, std::string>& env,
-                                      const std::string& log) const {
-    std::vector<std::string> full = {"netns", "exec", ns, exe};
+                                      const std::string& log, int prio = 0,
+                                      const std::string& cpus = "") const {
+    std::vector<std::string> full = {"netns", "exec", ns};
+    if (prio > 0 && RtPermitted()) {
+      for (const char* a : {"chrt", "-f"}) full.push_back(a);
+      full.push_back(std::to_string(prio));
+      if (!cpus.empty()) {
+        full.push_back("taskset");
+        full.push_back("-c");
+        full.push_back(cpus);
+      }
+    }
+    full.push_back(exe);
     full.insert(full.end(), args.begin(), args.end());
     return std::make_unique<ChildProcess>(ip_, full, env, log);
+  }
+  static bool RtPermitted() {
+    static const bool ok =
+        Run("chrt -f 1 true") == 0 && Run("taskset -c 0 true") == 0 && std::thread::hardware_concurrency() >= 2;
+    return ok;
   }
   const std::string& a() const { return a_; }
   const std::string& b() const { return b_; }
@@ -159,36 +177,38 @@ TEST_CASE("simulator and controllers on two hosts joined by a 0.2 ms link hold t
   std::remove(bag.c_str());
   const std::map<std::string, std::string> env = {{"STORK_DOMAIN_ID", "7"}};
 
-  // The wire first, at realtime priority where permitted (it stands for hardware).
+  // Scheduling as `deploy/stork up`: the simulator alone on the last CPU, the services on the
+  // others, SCHED_FIFO in pipeline order; the wire above all of them (it stands for hardware).
+  const unsigned ncpu = std::thread::hardware_concurrency();
+  const std::string sim_cpu = std::to_string(ncpu - 1), service_cpus = "0-" + std::to_string(ncpu - 2);
   auto wire = hosts.Start(hosts.r(), STORK_NETDELAY_EXE,
                           {"--port-a", "r0", "--port-b", "r1", "--delay-us", "200"}, env,
-                          logs + "_wire");
+                          logs + "_wire", 90);
   std::this_thread::sleep_for(300ms);
   REQUIRE(wire->running());
-  Run("chrt -f -p 60 " + std::to_string(wire->pid()));
 
   const std::string mode = "realtime";
   auto estimator = hosts.Start(hosts.b(), STORK_ESTIMATOR_EXE,
                                {"--mode", mode, "--estimator", "kf", "--config",
                                 kConfigDir + "/estimator.yaml", "--log-level", "warn"},
-                               env, logs + "_estimator");
+                               env, logs + "_estimator", 65, service_cpus);
   auto planner = hosts.Start(hosts.b(), STORK_PLANNER_EXE,
                              {"--mode", mode, "--config", kConfigDir + "/planner.yaml",
                               "--log-level", "warn"},
-                             env, logs + "_planner");
+                             env, logs + "_planner", 60, service_cpus);
   auto wbc = hosts.Start(hosts.b(), STORK_WBC_EXE,
                          {"--mode", mode, "--scheme", "tpmpc", "--config",
                           kConfigDir + "/wbc.yaml", "--log-level", "warn"},
-                         env, logs + "_wbc");
+                         env, logs + "_wbc", 70, service_cpus);
   auto recorder = hosts.Start(hosts.a(), STORK_BAG_EXE,
                               {"record", "-o", bag, "--topics", "stork/ground_truth"}, env,
-                              logs + "_bag");
+                              logs + "_bag", 50, service_cpus);
   std::this_thread::sleep_for(1000ms);  // the services build their models first
   auto sim = hosts.Start(hosts.a(), STORK_SIM_EXE,
                          {"--mode", mode, "--duration", std::to_string(kDuration), "--config",
                           kConfigDir + "/sim.yaml", "--startup-timeout", "30",
                           "--wait-ground-truth-readers", "1", "--log-level", "warn"},
-                         env, logs + "_sim");
+                         env, logs + "_sim", 80, sim_cpu);
   std::optional<int> sim_rc = sim->WaitExit(90s);
   if (!sim_rc) sim_rc = sim->Stop();
   recorder->Stop();
