@@ -9,11 +9,9 @@
 namespace stork::bag {
 namespace {
 
-constexpr int kZstdLevel = 3;
-
-Bytes CompressZstd(const std::uint8_t* data, std::size_t size) {
+Bytes CompressZstd(const std::uint8_t* data, std::size_t size, int level) {
   Bytes out(ZSTD_compressBound(size));
-  const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, kZstdLevel);
+  const std::size_t n = ZSTD_compress(out.data(), out.size(), data, size, level);
   if (ZSTD_isError(n) != 0) throw McapError(std::string("zstd: ") + ZSTD_getErrorName(n));
   out.resize(n);
   return out;
@@ -90,10 +88,10 @@ Bytes DecompressLz4(const std::uint8_t* data, std::size_t size, std::uint64_t ex
 
 }  // namespace
 
-Bytes Compress(Compression c, const std::uint8_t* data, std::size_t size) {
+Bytes Compress(Compression c, const std::uint8_t* data, std::size_t size, int zstd_level) {
   switch (c) {
     case Compression::kZstd:
-      return CompressZstd(data, size);
+      return CompressZstd(data, size, zstd_level);
     case Compression::kLz4:
       return CompressLz4(data, size);
     case Compression::kNone:

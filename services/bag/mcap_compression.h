@@ -11,8 +11,8 @@ namespace stork::bag {
 /// Largest uncompressed chunk the reader accepts (a damaged size field must not allocate GiBs).
 inline constexpr std::uint64_t kMaxChunkUncompressedSize = 512ull << 20;
 
-/// Compresses `size` bytes with `c` (kNone copies).
-Bytes Compress(Compression c, const std::uint8_t* data, std::size_t size);
+/// Compresses `size` bytes with `c` (kNone copies); zstd at `zstd_level` (1..19).
+Bytes Compress(Compression c, const std::uint8_t* data, std::size_t size, int zstd_level = 3);
 
 /// Decompresses a chunk's records. `compression` is the chunk's field ("zstd", "lz4", ""). The
 /// output must be exactly `uncompressed_size` bytes. Throws McapError on an unknown algorithm,

@@ -117,7 +117,7 @@ void McapWriter::FlushChunk() {
   header.uncompressed_size = chunk_.size();
   header.uncompressed_crc = Crc32(chunk_.data(), chunk_.size());
   header.compression = CompressionName(options_.compression);
-  const Bytes records = Compress(options_.compression, chunk_.data(), chunk_.size());
+  const Bytes records = Compress(options_.compression, chunk_.data(), chunk_.size(), options_.zstd_level);
   header.compressed_size = records.size();
 
   ChunkIndex ci;

@@ -16,6 +16,7 @@ namespace stork::bag {
 
 struct McapWriterOptions {
   Compression compression = Compression::kZstd;
+  int zstd_level = 3;                    ///< 1..19; 3 keeps up with recording, 19 for archives
   std::uint64_t chunk_size = 1u << 20;  ///< uncompressed record bytes at which a chunk is closed
   std::string profile;                   ///< Header.profile ("" = no well-known profile)
   std::string library = "stork-bag";     ///< Header.library

@@ -66,14 +66,17 @@ Msg Deserialize(const bag::Bytes& bytes) {
 
 /// SensorData k -> JointCommand k through the loop's ControllerStack (the KF), as the replay
 /// sees it: header.sent_ns = 0, so the output is deterministic.
-msg::JointCommand ReplayTick(loop::ControllerStack& stack, const msg::SensorData& in) {
+msg::JointCommand ReplayTick(loop::ControllerStack& stack, const msg::SensorData& in,
+                             bool* in_hold = nullptr) {
   SensorSample sample;
   dds::RejectionCounter rejections;
   if (!dds::FromMsg(in, sample, rejections)) {
     throw std::runtime_error("recorded SensorData rejected: " + rejections.last_field);
   }
+  const wbc::WbcOutput& out = stack.Step(sample);
+  if (in_hold != nullptr) *in_hold = out.phase == wbc::StandPhase::kHold;
   msg::JointCommand cmd;
-  dds::ToMsg(stack.Step(sample).command, cmd);
+  dds::ToMsg(out.command, cmd);
   cmd.header().sent_ns(0);
   return cmd;
 }
@@ -84,6 +87,7 @@ msg::JointCommand ReplayTick(loop::ControllerStack& stack, const msg::SensorData
 std::uint64_t Refresh(const std::string& path, double duration) {
   bag::McapWriterOptions wopt;
   wopt.library = "stork test_golden_replay --refresh";
+  wopt.zstd_level = 19;  // a committed file: smallest over fastest
   bag::McapWriter writer(path, wopt);
   const auto& idl = bag::IdlCatalog::Embedded();
   auto text = [](const std::string& s) { return bag::Bytes(s.begin(), s.end()); };
@@ -165,16 +169,19 @@ TEST_CASE("golden replay: recorded SensorData reproduce the recorded JointComman
   reader.Scan(v);
   REQUIRE(c_sensor.has_value());
   REQUIRE(c_cmd.has_value());
-  REQUIRE(sensors.size() >= 500);
+  REQUIRE(sensors.size() >= 3000);
   REQUIRE(commands.size() == sensors.size());
 
   loop::ControllerStack stack(kConfigDir, wbc::Scheme::kTpmpc);
   std::size_t mismatches = 0;
+  std::size_t hold_ticks = 0;  // ticks of the WBC's one-foot hold (it tracks the TP-MPC plan)
   std::size_t first_mismatch = sensors.size();
   double max_diff = 0.0;
   for (std::size_t k = 0; k < sensors.size(); ++k) {
     const auto sd = Deserialize<msg::SensorDataPubSubType, msg::SensorData>(sensors[k]);
-    const msg::JointCommand produced = ReplayTick(stack, sd);
+    bool in_hold = false;
+    const msg::JointCommand produced = ReplayTick(stack, sd, &in_hold);
+    if (in_hold) ++hold_ticks;
     const auto recorded = Deserialize<msg::JointCommandPubSubType, msg::JointCommand>(commands[k]);
     REQUIRE(produced.header().tick() == recorded.header().tick());
     bool equal = std::memcmp(produced.torque().data(), recorded.torque().data(),
@@ -193,12 +200,16 @@ TEST_CASE("golden replay: recorded SensorData reproduce the recorded JointComman
                 << " N m. If the change of controller behaviour is intended, refresh the recording: "
                    "deploy/stork golden refresh (docs/experiments.md)");
   CHECK(mismatches == 0);
+  // The recording covers the lift-off into the one-foot stance: the plan and the swing task run.
+  CHECK(hold_ticks >= 200);
 }
 
 int main(int argc, char** argv) {
   // --refresh [--duration S] [--out FILE]: rewrite the recording; anything else goes to Catch.
   bool refresh = false;
-  double duration = 1.2;  // ~470 B per tick (noisy doubles barely compress): ~560 KB
+  // Through the lift-off (~1.8 s) into the one-foot hold (from 3.0 s the WBC tracks the TP-MPC
+  // plan with the swing task); noisy doubles barely compress: ~440 B per tick at zstd 19.
+  double duration = 3.3;
   std::string out = kGoldenFile;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
