@@ -16,8 +16,11 @@
 //   bench_wbc [--json FILE] [--config-dir DIR] [--repeat N] [--slow N] [--no-realtime]
 //             [--front-mass KG] [--side-mass KG] [--hit-time S] [--duration S]
 //
+// Also printed: per tick the minimum over the replays (wbc_tick_us_*_tickmin: the tick's own
+// cost without the time other processes took), and the recording's CPU split per tick.
 // --slow N prints the N slowest replayed ticks with each level's status, active-set iterations,
-// proximal subproblems, rank, remaining freedom and regularisation (the diagnosis of the WBC's slow path, docs/wbc.md).
+// proximal subproblems, rank, remaining freedom and regularisation (the diagnosis of the WBC's
+// slow path, docs/wbc.md).
 
 #include <algorithm>
 #include <array>

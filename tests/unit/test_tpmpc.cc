@@ -19,9 +19,11 @@
 #include "hold_reference.h"
 #include "model/model.h"
 #include "particle_state.h"
+#include "stand_reference.h"
 #include "planner_config.h"
 #include "swing_planner.h"
 #include "tpmpc.h"
+#include "wbc_config.h"
 
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
@@ -736,6 +738,47 @@ TEST_CASE("Planner: deploy/config/planner.yaml loads, holds the documented defau
       stork::planner::LoadPlannerConfigString("tpmpc: {weights: {R_torso: [0, 1, 1]}}\n", "t.yaml", "."),
       stork::config::ConfigError);
   CHECK_THROWS_AS(stork::planner::LoadPlannerConfigString("stance_foot: middle\n", "t.yaml", "."),
+                  stork::config::ConfigError);
+}
+
+TEST_CASE("Planner: the stance foot and CoM target come from the WBC's config (stand_config)",
+          "[unit]") {
+  const std::string dir = STORK_SOURCE_DIR "/deploy/config";
+  const auto cfg = stork::planner::LoadPlannerConfigWithStand(dir + "/planner.yaml");
+  REQUIRE(cfg.stand_config == dir + "/wbc.yaml");
+  const stork::wbc::WbcConfig w = stork::wbc::LoadWbcConfig(cfg.stand_config);
+  CHECK(cfg.tpmpc.stance == w.stand.stance);
+  CHECK(cfg.reference.com_height == w.stand.com_offset.z());
+  CHECK(cfg.reference.sole_centre_in_foot.x() ==
+        w.contact.sole_centre_x + w.stand.com_offset.x());
+  CHECK(cfg.reference.sole_centre_in_foot.z() == -w.contact.sole_depth);
+  // A right stance with a lateral offset: y towards the swing side (+y for a right stance).
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  for (int i = 0; i < 20; ++i) {
+    stork::wbc::WbcConfig r = w;
+    r.stand.stance = i % 2 ? Foot::kRight : Foot::kLeft;
+    r.stand.com_offset = Vector3d(u(rng), u(rng), 0.5 + u(rng));
+    r.contact.sole_centre_x = u(rng);
+    r.contact.sole_depth = 0.05 + u(rng);
+    stork::planner::PlannerConfig p = cfg;
+    stork::planner::ApplyStandReference(r, p);
+    const double side = r.stand.stance == Foot::kLeft ? 1.0 : -1.0;
+    CHECK(p.tpmpc.stance == r.stand.stance);
+    CHECK(p.reference.sole_centre_in_foot.isApprox(
+        Vector3d(r.contact.sole_centre_x + r.stand.com_offset.x(), -side * r.stand.com_offset.y(),
+                 -r.contact.sole_depth)));
+    CHECK(p.reference.com_height == r.stand.com_offset.z());
+  }
+  // One place: with stand_config, planner.yaml may not set them itself.
+  for (const char* text : {"stand_config: wbc.yaml\nstance_foot: left\n",
+                           "stand_config: wbc.yaml\nreference: {com_height: 0.6}\n",
+                           "stand_config: wbc.yaml\nreference: {sole_centre_in_foot: [0, 0, 0]}\n",
+                           "stand_config: \"\"\n"}) {
+    CHECK_THROWS_AS(stork::planner::LoadPlannerConfigString(text, "t.yaml", dir),
+                    stork::config::ConfigError);
+  }
+  CHECK_THROWS_AS(stork::planner::LoadPlannerConfigWithStand(dir + "/no_such_planner.yaml"),
                   stork::config::ConfigError);
 }
 
