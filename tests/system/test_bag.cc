@@ -36,6 +36,7 @@ constexpr int kDomainRecord = 181;
 constexpr int kDomainKill = 182;
 constexpr int kDomainPlay = 183;
 constexpr int kDomainNode = 184;
+constexpr int kDomainFull = 185;
 // ctest reports this exit code as "skipped" (SKIP_RETURN_CODE in tests/bag.cmake).
 constexpr int kSkipCode = 77;
 
@@ -491,5 +492,60 @@ TEST_CASE("the reference implementation (@mcap/core) reads Stork's files", "[sys
     std::ostringstream st;
     st << "\"message_count\":" << r.summary().statistics->message_count;
     CHECK(json.find(st.str()) != std::string::npos);
+  }
+}
+
+TEST_CASE("stork-bag record: an unwritable path and a full disk end with a clear error and a "
+          "readable file of what was written",
+          "[system]") {
+  const fs::path dir = TempDir();
+  // Unwritable path: exit 1 before DDS starts, naming the path.
+  const fs::path bad = dir / "no_such_dir" / "x.mcap";
+  CHECK(Run({kBin + "/stork-bag", "record", "-o", bad.string()}, kDomainFull, dir / "bad.log", 20) == 1);
+  const std::string bad_log = Slurp(dir / "bad.log");
+  INFO(bad_log);
+  CHECK(bad_log.find("cannot create " + bad.string()) != std::string::npos);
+  // /dev/full: the first write fails with ENOSPC, exit 1.
+  CHECK(Run({kBin + "/stork-bag", "record", "-o", "/dev/full"}, kDomainFull, dir / "devfull.log", 20) == 1);
+  const std::string full_log = Slurp(dir / "devfull.log");
+  INFO(full_log);
+  CHECK(full_log.find("No space left on device") != std::string::npos);
+
+  // A 384 KiB tmpfs filled mid-recording (needs mount permission; skipped without it).
+  const fs::path mnt = dir / "small";
+  fs::create_directories(mnt);
+  const std::string mount = "mount -t tmpfs -o size=384k tmpfs '" + mnt.string() + "' 2>/dev/null";
+  if (std::system(mount.c_str()) != 0) {
+    WARN("cannot mount a tmpfs here: the disk-full-mid-recording part is skipped");
+    return;
+  }
+  struct Unmount {
+    std::string dir;
+    ~Unmount() { std::system(("umount '" + dir + "'").c_str()); }
+  } unmount{mnt.string()};
+  const fs::path bag = mnt / "full.mcap";
+  Child rec = Spawn({kBin + "/stork-bag", "record", "-o", bag.string(), "--compression", "none",
+                     "--chunk-size", "32768", "--chunk-age", "0.05"},
+                    kDomainFull, dir / "full_record.log");
+  Reaper reaper{{&rec}};
+  Child pub = Spawn({kBin + "/bag_test_publisher", "--count", "3000"}, kDomainFull, dir / "full_pub.log");
+  reaper.children.push_back(&pub);
+  const int rec_rc = Wait(rec, 30);  // ends by itself when the disk is full
+  Wait(pub, 30);
+  const std::string log = Slurp(dir / "full_record.log");
+  INFO(log);
+  CHECK(rec_rc == 1);
+  CHECK(log.find("No space left on device") != std::string::npos);
+  // What was written is readable: recover (to a disk with space) salvages complete chunks.
+  const fs::path fixed = dir / "full.recovered.mcap";
+  REQUIRE(Run({kBin + "/stork-bag", "recover", bag.string(), "-o", fixed.string()}, kDomainFull,
+              dir / "full_recover.log") == 0);
+  McapReader r(fixed.string());
+  REQUIRE(r.ReadSummary());
+  const auto msgs = TopicMessages(r, "stork/sensor_data");
+  CHECK(msgs.size() > 100);     // 384 KiB hold several hundred samples ...
+  CHECK(msgs.size() < 3000u);   // ... but not all of them
+  for (std::size_t k = 0; k < msgs.size(); ++k) {
+    REQUIRE(Tick(msgs[k]) == k);  // a gap-free prefix
   }
 }
