@@ -178,7 +178,10 @@ BlockRun PushBlock(stork::sim::FrictionModel model, double ratio, double t_check
   State s = system.getDefaultState();
   const double depth = std::pow(m * kG / 4 / p.stiffness, 2.0 / 3.0);
   block.setQToFitTranslation(s, Vec3(0, 0, 0.05 - depth));
-  auto integ = MakeIntegrator(system, IntegratorConfig());
+  IntegratorConfig ic;  // the stepper bristle friction is made for (sim.yaml's alternative)
+  ic.method = "symplectic_euler";
+  ic.max_step = 5e-4;
+  auto integ = MakeIntegrator(system, ic);
   integ->setPostStepHook([ground](State& st) { ground->UpdateAnchors(st); });
   integ->initialize(s);
   BlockRun out;
