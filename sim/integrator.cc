@@ -1,6 +1,7 @@
 #include "sim/integrator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace stork::sim {
@@ -35,10 +36,46 @@ class SymplecticEulerStepper final : public TimeStepper {
     if (!(t_end > t0)) return;
     // Land exactly on t_end when it is less than a step (plus rounding) away.
     const double t1 = t_end - t0 <= h_ * (1.0 + 1e-9) ? t_end : t0 + h_;
-    const double h = t1 - t0;
+    const double h_full = t1 - t0;
     system_.realize(s, Stage::Acceleration);  // udot, zdot at (t0, q0, u0)
     udot_ = s.getUDot();
     zdot_ = s.getZDot();
+    // Guard against the explicit step's instability in violent events (a fall onto joint stops,
+    // a deep sole penetration): a step whose velocity change h |udot|_inf exceeds
+    // kMaxVelocityStep is split into up to kMaxSubsteps equal substeps, each with its own udot.
+    // Ordinary motion (standing, ball hits) never triggers it, so those runs are unchanged.
+    double amax = 0.0;
+    for (int i = 0; i < udot_.size(); ++i) amax = std::max(amax, std::abs(udot_[i]));
+    int substeps = 1;
+    if (!(amax * h_full <= kMaxVelocityStep)) {
+      substeps = std::isfinite(amax) ? static_cast<int>(std::ceil(amax * h_full / kMaxVelocityStep)) : kMaxSubsteps;
+      substeps = std::clamp(substeps, 1, kMaxSubsteps);
+      ++guarded_steps_;
+    }
+    for (int k = 0; k < substeps; ++k) {
+      const double ta = t0 + h_full * k / substeps;
+      const double tb = (k + 1 == substeps) ? t1 : t0 + h_full * (k + 1) / substeps;
+      if (k > 0) {
+        system_.realize(s, Stage::Acceleration);
+        udot_ = s.getUDot();
+        zdot_ = s.getZDot();
+      }
+      Advance(s, ta, tb);
+    }
+    if (hook_) hook_(s);
+    ++steps_;
+  }
+
+  /// Guarded steps so far (split into substeps by the velocity-change guard).
+  long long guarded_steps() const { return guarded_steps_; }
+
+ private:
+  static constexpr double kMaxVelocityStep = 2.0;  ///< [m/s or rad/s] per (sub)step
+  static constexpr int kMaxSubsteps = 64;
+
+  /// One semi-implicit Euler step from ta to tb with udot_, zdot_ evaluated at ta.
+  void Advance(State& s, double ta, double tb) {
+    const double h = tb - ta;
     {
       SimTK::Vector& u = s.updU();  // invalidates Velocity; Position (N(q0)) stays valid
       for (int i = 0; i < u.size(); ++i) u[i] += h * udot_[i];
@@ -52,16 +89,16 @@ class SymplecticEulerStepper final : public TimeStepper {
       SimTK::Vector& z = s.updZ();
       for (int i = 0; i < z.size(); ++i) z[i] += h * zdot_[i];
     }
-    s.setTime(t1);
+    s.setTime(tb);
     system_.realize(s, Stage::Time);
     system_.prescribeQ(s);
     matter_.normalizeQuaternions(s);
     system_.realize(s, Stage::Position);
     system_.prescribeU(s);
     system_.realize(s, Stage::Velocity);
-    if (hook_) hook_(s);
-    ++steps_;
   }
+
+ public:
 
   void reinitialize(Stage stage) override { state_.invalidateAllCacheAtOrAbove(stage); }
   double getTime() const override { return state_.getTime(); }
@@ -76,6 +113,7 @@ class SymplecticEulerStepper final : public TimeStepper {
   State state_;
   SimTK::Vector udot_, zdot_, qdot_;
   long long steps_ = 0;
+  long long guarded_steps_ = 0;
 };
 
 // Simbody's own integrators behind the same interface.

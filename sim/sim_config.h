@@ -18,9 +18,9 @@ struct IntegratorConfig {
   /// "symplectic_euler" (default: fixed step max_step, one force evaluation per step, see
   /// sim/integrator.h), or Simbody's "semi_explicit_euler2", "runge_kutta_merson",
   /// "runge_kutta_3", "runge_kutta_feldberg", "verlet" (error-controlled unless fixed_step).
-  std::string method = "semi_explicit_euler2";
+  std::string method = "symplectic_euler";
   double accuracy = 1e-3;   ///< relative accuracy for error-controlled methods [-]
-  double max_step = 1e-3;   ///< largest internal step [s]; symplectic_euler: the step (0.5 ms)
+  double max_step = 5e-4;   ///< largest internal step [s]; symplectic_euler: the step (0.5 ms)
   bool fixed_step = false;  ///< Simbody methods: every internal step is max_step (no error control)
 };
 
@@ -37,7 +37,7 @@ struct GroundContactConfig {
   /// bristle: a sliding sphere sticks again below this slip speed; regularised: slip speed at
   /// which static friction peaks [m/s]
   double transition_velocity = 0.01;
-  std::string friction = "regularised";  ///< "regularised" (default) | "bristle"
+  std::string friction = "bristle";  ///< "bristle" (default) | "regularised"
   /// bristle: tangential / normal contact stiffness (Mindlin 2 (1 - nu) / (2 - nu); 2/3 for
   /// rubber, nu = 0.5) [-]
   double tangential_stiffness_ratio = 2.0 / 3.0;

@@ -6,9 +6,9 @@ gravity: 9.81                             # [m/s^2], along -z
 control_period: 0.001                     # one control tick [s]
 
 integrator:
-  method: semi_explicit_euler2   # symplectic_euler (fixed step) | semi_explicit_euler2 | runge_kutta_merson | runge_kutta_3 | runge_kutta_feldberg | verlet
+  method: symplectic_euler       # symplectic_euler (fixed step, guarded) | semi_explicit_euler2 | runge_kutta_merson | runge_kutta_3 | runge_kutta_feldberg | verlet
   accuracy: 1.0e-3               # relative accuracy of the error control (Simbody methods) [-]
-  max_step: 1.0e-3               # largest internal step [s], <= control_period; symplectic_euler: the step
+  max_step: 5.0e-4               # largest internal step [s], <= control_period; symplectic_euler: the step
   fixed_step: false              # Simbody methods: true = every step is max_step, no error control
 
 ground_contact:                  # sole spheres vs the ground half-space z <= 0
@@ -17,7 +17,7 @@ ground_contact:                  # sole spheres vs the ground half-space z <= 0
   static_friction: 0.9           # mu_s [-]
   dynamic_friction: 0.8          # mu_d [-], <= mu_s
   viscous_friction: 0.0          # mu_v [s/m]
-  friction: regularised          # bristle (elastic stick-slip, anchored springs) | regularised (Simbody's Stribeck law)
+  friction: bristle              # bristle (elastic stick-slip, anchored springs) | regularised (Simbody's Stribeck law)
   tangential_stiffness_ratio: 0.6666666666666666  # bristle: k_t / k_n (Mindlin 2(1-nu)/(2-nu), rubber nu = 0.5) [-]
   tangential_dissipation: 5.0    # bristle: spring damping k_t c_t d (tau = c_t d ~ 3.5 ms: sway damping ratio ~0.2) [s/m]
   transition_velocity: 0.01      # bristle: sliding sticks again below this slip speed; regularised: slip speed of peak friction [m/s]
