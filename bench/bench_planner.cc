@@ -39,28 +39,10 @@ namespace {
 
 using stork::bench::Scenario;
 using stork::bench::ScenarioSpec;
+using stork::bench::EnterRealtime;
+using stork::bench::Percentile;
 
-// SCHED_FIFO at a middle priority and locked memory; false if not permitted.
-bool EnterRealtime() {
-  sched_param param{};
-  param.sched_priority = 50;
-  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
-  mlockall(MCL_CURRENT | MCL_FUTURE);
-  return true;
-}
-
-double ThreadCpuUs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
+double ThreadCpuUs() { return stork::bench::ThreadCpuMicros(); }
 
 }  // namespace
 
@@ -91,16 +73,7 @@ int main(int argc, char** argv) {
 
   std::vector<Scenario> scenarios;
   try {
-    for (int s = 0; s < 2; ++s) {
-      ScenarioSpec spec;
-      spec.config_dir = config_dir;
-      spec.scheme = stork::wbc::Scheme::kTpmpc;
-      spec.from = s == 0 ? stork::sim::BallFrom::kFront : stork::sim::BallFrom::kSide;
-      spec.ball_mass = s == 0 ? front_mass : side_mass;
-      spec.hit_time = hit_time;
-      spec.duration = duration;
-      scenarios.push_back(stork::bench::RecordImpactScenario(spec));
-    }
+    scenarios = stork::bench::RecordFrontAndSide(config_dir, front_mass, side_mass, hit_time, duration);
   } catch (const stork::config::ConfigError& e) {
     std::fprintf(stderr, "bench_planner: %s\n", e.what());
     return 2;
@@ -110,12 +83,7 @@ int main(int argc, char** argv) {
   }
   long mismatches = 0;
   for (const Scenario& sc : scenarios) {
-    const long d = stork::bench::CheckAgainstLoop(sc);
-    std::printf("scenario: %s: %zu ticks, %s, impulse %.2f N s; recording vs InProcessLoop: %s\n",
-                stork::bench::ScenarioName(sc.spec).c_str(), sc.ticks.size(),
-                sc.alive ? "survived" : "FAILED", sc.impulse,
-                d == 0 ? "identical" : (d < 0 ? "different length" : "DIFFERENT"));
-    if (d != 0) mismatches += d < 0 ? 1 : d;
+    mismatches += stork::bench::ReportAgainstLoop(sc);
   }
 
   const bool realtime = !no_realtime && EnterRealtime();

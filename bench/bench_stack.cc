@@ -36,24 +36,11 @@ using stork::test::ChildProcess;
 
 const std::string kConfigDir = std::string(STORK_SOURCE_DIR) + "/deploy/config";
 
-/// Realtime scheduling as `deploy/stork up` does it (docs/realtime.md): `chrt -f PRIO taskset -c
-/// CPUS exe args...` where permitted (SCHED_FIFO in pipeline order; the simulator alone on the last
-/// CPU, the services on the others), else the plain command.
-struct RtCommand {
-  std::string path;
-  std::vector<std::string> args;
-};
-bool RtPermitted() {
-  static const bool ok = std::system("chrt -f 1 true >/dev/null 2>&1 && taskset -c 0 true >/dev/null 2>&1") == 0;
-  return ok;
-}
+using RtCommand = stork::test::Command;
+using stork::test::RealtimePermitted;
+/// Realtime scheduling as `deploy/stork up` does it (stork::test::RealtimeCommand).
 RtCommand Rt(const std::string& exe, std::vector<std::string> args, int prio, bool sim) {
-  const unsigned n = std::thread::hardware_concurrency();
-  if (!RtPermitted() || n < 2) return {exe, std::move(args)};
-  const std::string cpus = sim ? std::to_string(n - 1) : "0-" + std::to_string(n - 2);
-  std::vector<std::string> a{"-f", std::to_string(prio), "taskset", "-c", cpus, exe};
-  a.insert(a.end(), args.begin(), args.end());
-  return {"/usr/bin/chrt", a};
+  return stork::test::RealtimeCommand(exe, std::move(args), prio, sim);
 }
 
 struct Stack {
@@ -192,7 +179,7 @@ int main(int argc, char** argv) {
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
   std::printf("bench_stack: realtime scheduling %s; simulator overruns %.0f; robot %s; load average %.2f\n",
-              RtPermitted() ? "SCHED_FIFO + pinned" : "normal (chrt/taskset not permitted)",
+              RealtimePermitted() ? "SCHED_FIFO + pinned" : "normal (chrt/taskset not permitted)",
               overruns.value_or(-1.0), standing ? "standing" : "fallen", load[0]);
   if (!json.empty()) {
     std::ofstream f(json);
@@ -204,7 +191,7 @@ int main(int argc, char** argv) {
       << "  \"stack_realtime_stale_command_ticks\": " << *stale << ",\n"
       << "  \"stack_realtime_overruns\": " << overruns.value_or(-1.0) << ",\n"
       << "  \"stack_realtime_standing\": " << (standing ? 1 : 0) << ",\n"
-      << "  \"stack_rt_scheduling\": " << (RtPermitted() ? 1 : 0) << ",\n"
+      << "  \"stack_rt_scheduling\": " << (RealtimePermitted() ? 1 : 0) << ",\n"
       << "  \"stack_loadavg_1m\": " << load[0] << ",\n"
       << "  \"lockstep_rtf\": " << rtf << "\n"
       << "}\n";

@@ -44,14 +44,8 @@ namespace {
 
 using stork::bench::Scenario;
 using stork::bench::ScenarioSpec;
-
-bool EnterRealtime() {
-  sched_param param{};
-  param.sched_priority = 50;
-  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
-  mlockall(MCL_CURRENT | MCL_FUTURE);
-  return true;
-}
+using stork::bench::EnterRealtime;
+using stork::bench::Percentile;
 
 void LeaveRealtime() {
   sched_param param{};
@@ -60,13 +54,6 @@ void LeaveRealtime() {
 }
 
 double ThreadCpuUs() { return stork::bench::ThreadCpuMicros(); }
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
 
 struct Sample {
   double wall_us = 0.0;
@@ -105,16 +92,7 @@ int main(int argc, char** argv) {
 
   std::vector<Scenario> scenarios;
   try {
-    for (int s = 0; s < 2; ++s) {
-      ScenarioSpec spec;
-      spec.config_dir = config_dir;
-      spec.scheme = stork::wbc::Scheme::kTpmpc;
-      spec.from = s == 0 ? stork::sim::BallFrom::kFront : stork::sim::BallFrom::kSide;
-      spec.ball_mass = s == 0 ? front_mass : side_mass;
-      spec.hit_time = hit_time;
-      spec.duration = duration;
-      scenarios.push_back(stork::bench::RecordImpactScenario(spec));
-    }
+    scenarios = stork::bench::RecordFrontAndSide(config_dir, front_mass, side_mass, hit_time, duration);
   } catch (const stork::config::ConfigError& e) {
     std::fprintf(stderr, "bench_wbc: %s\n", e.what());
     return 2;
@@ -124,12 +102,7 @@ int main(int argc, char** argv) {
   }
   long mismatches = 0;
   for (const Scenario& sc : scenarios) {
-    const long d = stork::bench::CheckAgainstLoop(sc);
-    std::printf("scenario: %s: %zu ticks, %s, impulse %.2f N s; recording vs InProcessLoop: %s\n",
-                stork::bench::ScenarioName(sc.spec).c_str(), sc.ticks.size(),
-                sc.alive ? "survived" : "FAILED", sc.impulse,
-                d == 0 ? "identical" : (d < 0 ? "different length" : "DIFFERENT"));
-    if (d != 0) mismatches += d < 0 ? 1 : d;
+    mismatches += stork::bench::ReportAgainstLoop(sc);
     const double n = static_cast<double>(sc.ticks.size());
     std::printf("  recording's thread CPU per tick [us]: total %.1f = simulator %.1f + estimator "
                 "%.1f + planner %.1f + WBC %.1f\n",

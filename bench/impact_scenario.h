@@ -10,6 +10,11 @@
 // figures are over a real impact scenario but measure the core alone (no simulator in the way).
 // `CheckAgainstLoop` compares the recorded command stream with InProcessLoop's (bit for bit).
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sched.h>
+#include <sys/mman.h>
 #include <cstdint>
 #include <ctime>
 #include <memory>
@@ -184,6 +189,51 @@ inline long CheckAgainstLoop(const Scenario& sc) {
     if (c[k] != sc.ticks[k].command) ++diff;
   }
   return diff;
+}
+
+/// The two recorded runs both benchmarks replay: a front ball and a side ball, TP-MPC, perfect
+/// state. Throws what RecordImpactScenario throws (ConfigError for a bad config).
+inline std::vector<Scenario> RecordFrontAndSide(const std::string& config_dir, double front_mass,
+                                                double side_mass, double hit_time, double duration) {
+  std::vector<Scenario> scenarios;
+  for (int s = 0; s < 2; ++s) {
+    ScenarioSpec spec;
+    spec.config_dir = config_dir;
+    spec.scheme = wbc::Scheme::kTpmpc;
+    spec.from = s == 0 ? sim::BallFrom::kFront : sim::BallFrom::kSide;
+    spec.ball_mass = s == 0 ? front_mass : side_mass;
+    spec.hit_time = hit_time;
+    spec.duration = duration;
+    scenarios.push_back(RecordImpactScenario(spec));
+  }
+  return scenarios;
+}
+
+/// Prints one line per scenario (ticks, outcome, impulse, recording vs InProcessLoop) and returns
+/// the number of mismatching ticks summed over them (a length mismatch counts 1).
+inline long ReportAgainstLoop(const Scenario& sc) {
+  const long d = CheckAgainstLoop(sc);
+  std::printf("scenario: %s: %zu ticks, %s, impulse %.2f N s; recording vs InProcessLoop: %s\n",
+              ScenarioName(sc.spec).c_str(), sc.ticks.size(), sc.alive ? "survived" : "FAILED",
+              sc.impulse, d == 0 ? "identical" : (d < 0 ? "different length" : "DIFFERENT"));
+  return d == 0 ? 0 : (d < 0 ? 1 : d);
+}
+
+/// SCHED_FIFO at a middle priority and locked memory for the replay; false if not permitted.
+inline bool EnterRealtime() {
+  sched_param param{};
+  param.sched_priority = 50;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
+  mlockall(MCL_CURRENT | MCL_FUTURE);
+  return true;
+}
+
+/// Nearest-rank percentile p in [0, 1] (0 for an empty sample).
+inline double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 }  // namespace stork::bench

@@ -89,4 +89,20 @@ std::string TestLogDir() {
   return dir;
 }
 
+bool RealtimePermitted() {
+  static const bool ok =
+      std::thread::hardware_concurrency() >= 2 &&
+      std::system("chrt -f 1 true >/dev/null 2>&1 && taskset -c 0 true >/dev/null 2>&1") == 0;
+  return ok;
+}
+
+Command RealtimeCommand(const std::string& exe, std::vector<std::string> args, int prio, bool sim) {
+  if (!RealtimePermitted()) return {exe, std::move(args)};
+  const unsigned n = std::thread::hardware_concurrency();
+  const std::string cpus = sim ? std::to_string(n - 1) : "0-" + std::to_string(n - 2);
+  std::vector<std::string> a{"-f", std::to_string(prio), "taskset", "-c", cpus, exe};
+  a.insert(a.end(), args.begin(), args.end());
+  return {"/usr/bin/chrt", a};
+}
+
 }  // namespace stork::test

@@ -43,6 +43,21 @@ class ChildProcess {
   std::string out_path_, err_path_;
 };
 
+/// A command line: the executable and its arguments.
+struct Command {
+  std::string path;
+  std::vector<std::string> args;
+};
+
+/// Whether SCHED_FIFO (chrt -f) and CPU pinning (taskset) are permitted here and there are at
+/// least two CPUs (checked once).
+bool RealtimePermitted();
+
+/// Realtime scheduling as `deploy/stork up` does it (docs/realtime.md): `chrt -f PRIO taskset -c
+/// CPUS exe args...` where permitted (SCHED_FIFO in pipeline order; the simulator alone on the last
+/// CPU, the services on the others), else the plain command.
+Command RealtimeCommand(const std::string& exe, std::vector<std::string> args, int prio, bool sim);
+
 /// A DDS domain id for this test process: 20 + 2 * (pid % 100) + offset (offset 0 or 1), so
 /// parallel test processes (ctest -j) do not see each other.
 int TestDomainId(int offset);

@@ -97,7 +97,7 @@ class TwoHosts {
                                       const std::string& log, int prio = 0,
                                       const std::string& cpus = "") const {
     std::vector<std::string> full = {"netns", "exec", ns};
-    if (prio > 0 && RtPermitted()) {
+    if (prio > 0 && stork::test::RealtimePermitted()) {
       for (const char* a : {"chrt", "-f"}) full.push_back(a);
       full.push_back(std::to_string(prio));
       if (!cpus.empty()) {
@@ -110,11 +110,7 @@ class TwoHosts {
     full.insert(full.end(), args.begin(), args.end());
     return std::make_unique<ChildProcess>(ip_, full, env, log);
   }
-  static bool RtPermitted() {
-    static const bool ok =
-        Run("chrt -f 1 true") == 0 && Run("taskset -c 0 true") == 0 && std::thread::hardware_concurrency() >= 2;
-    return ok;
-  }
+
   const std::string& a() const { return a_; }
   const std::string& b() const { return b_; }
   const std::string& r() const { return r_; }

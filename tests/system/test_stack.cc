@@ -42,24 +42,12 @@ namespace {
 
 const std::string kConfigDir = std::string(STORK_SOURCE_DIR) + "/deploy/config";
 
-/// Realtime scheduling as `deploy/stork up` does it (docs/realtime.md): `chrt -f PRIO taskset -c
-/// CPUS exe args...` where permitted (the simulator alone on the last CPU, the services on the
-/// others), else the plain command.
-struct RtCommand {
-  std::string path;
-  std::vector<std::string> args;
-};
-bool RtPermitted() {
-  static const bool ok = std::system("chrt -f 1 true >/dev/null 2>&1 && taskset -c 0 true >/dev/null 2>&1") == 0;
-  return ok;
-}
+using RtCommand = stork::test::Command;
+/// Realtime scheduling as `deploy/stork up` does it (stork::test::RealtimeCommand) when `rt`,
+/// else the plain command.
 RtCommand Rt(const std::string& exe, std::vector<std::string> args, int prio, bool sim, bool rt) {
-  const unsigned n = std::thread::hardware_concurrency();
-  if (!rt || !RtPermitted() || n < 2) return {exe, std::move(args)};
-  const std::string cpus = sim ? std::to_string(n - 1) : "0-" + std::to_string(n - 2);
-  std::vector<std::string> a{"-f", std::to_string(prio), "taskset", "-c", cpus, exe};
-  a.insert(a.end(), args.begin(), args.end());
-  return {"/usr/bin/chrt", a};
+  if (!rt) return {exe, std::move(args)};
+  return stork::test::RealtimeCommand(exe, std::move(args), prio, sim);
 }
 
 std::map<std::string, std::string> Env(int domain) {
