@@ -105,12 +105,47 @@ Eigen::VectorXd Model::NeutralConfiguration() const {
   return q;
 }
 
+bool IsValidUtf8(const std::string& text) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = p[i];
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;  // no overlong forms
+      if (c == 0xED) hi = 0x9F;  // no surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return false;
+    }
+    if (i + len > n || p[i + 1] < lo || p[i + 1] > hi) return false;
+    for (std::size_t k = 2; k < len; ++k) {
+      if (p[i + k] < 0x80 || p[i + k] > 0xBF) return false;
+    }
+    i += len;
+  }
+  return true;
+}
+
 Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>& joint_order,
                     double gravity) {
   std::ifstream file(urdf_path);
   if (!file) throw std::runtime_error("LoadUrdfModel: cannot open URDF '" + urdf_path + "'");
   std::stringstream text;
   text << file.rdbuf();
+  if (!IsValidUtf8(text.str())) {
+    throw std::runtime_error("LoadUrdfModel: URDF '" + urdf_path + "' is not valid UTF-8 text");
+  }
   CheckNoKinematicLoop(text.str(), urdf_path);
   const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(text.str());
   if (!urdf_model) throw std::runtime_error("LoadUrdfModel: cannot parse URDF '" + urdf_path + "'");

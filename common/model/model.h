@@ -87,6 +87,11 @@ struct Model {
   Eigen::VectorXd NeutralConfiguration() const;
 };
 
+/// Whether `text` is well-formed UTF-8 (no truncated, overlong or surrogate sequences). TinyXML,
+/// which urdfdom parses with, reads past the end of its buffer on some invalid sequences (found by
+/// fuzz_urdf), so LoadUrdfModel refuses such a file before any XML parser sees it.
+bool IsValidUtf8(const std::string& text);
+
 /// Builds the model of the URDF at `urdf_path`. The root link is the floating base; every other
 /// joint must be revolute or continuous, and `joint_order` must list each of them exactly once
 /// (Stork: kJointNames). Throws std::runtime_error naming the file, or the offending joint for an

@@ -79,6 +79,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // The URDF's own joints (names from the XML; urdf::parseURDF here would leak on the loops that
   // LoadUrdfModel refuses before parsing).
   std::vector<std::string> own_order;
+  if (!stork::dyn::IsValidUtf8(std::string(reinterpret_cast<const char*>(data), size))) return 0;
   TiXmlDocument doc;
   doc.Parse(std::string(reinterpret_cast<const char*>(data), size).c_str());
   const TiXmlElement* robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
