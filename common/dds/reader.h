@@ -127,7 +127,10 @@ class Reader : private DataHook {
  private:
   static ReaderWake Resolve(ReaderWake wake, Mode mode) {
     if (wake != ReaderWake::kAuto) return wake;
-    const bool newest_only = mode == Mode::kRealtime && MsgTraits<Msg>::kFlow != Flow::kEvent;
+    // Only the per-tick flows may drop all but the newest sample; every event and report counts.
+    constexpr Flow kFlow = MsgTraits<Msg>::kFlow;
+    const bool per_tick = kFlow == Flow::kStream || kFlow == Flow::kMonitor;
+    const bool newest_only = mode == Mode::kRealtime && per_tick;
     return newest_only ? ReaderWake::kNewestHandOff : ReaderWake::kCondition;
   }
 

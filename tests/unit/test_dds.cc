@@ -182,6 +182,19 @@ TEST_CASE("wait-for-sample times out when nothing is published and returns a pub
   }
 }
 
+TEST_CASE("realtime readers keep only the newest sample of per-tick flows, never of events or reports",
+          "[unit][dds]") {
+  stork::dds::Participant side(Options(stork::dds::Mode::kRealtime));
+  stork::dds::Reader<stork::msg::SensorData> stream(side, "stork/test_wake_stream");
+  stork::dds::Reader<stork::msg::GroundTruth> monitor(side, "stork/test_wake_monitor");
+  stork::dds::Reader<stork::msg::Disturbance> event(side, "stork/test_wake_event");
+  stork::dds::Reader<stork::msg::DisturbanceReport> report(side, "stork/test_wake_report");
+  CHECK(stream.wake() == stork::dds::ReaderWake::kNewestHandOff);
+  CHECK(monitor.wake() == stork::dds::ReaderWake::kNewestHandOff);
+  CHECK(event.wake() == stork::dds::ReaderWake::kCondition);
+  CHECK(report.wake() == stork::dds::ReaderWake::kCondition);
+}
+
 TEST_CASE("delivery-thread policy: on request, new threads of a SCHED_OTHER creator get SCHED_BATCH",
           "[unit][dds]") {
   using stork::dds::DeliveryThread;
