@@ -134,6 +134,18 @@ std::unique_ptr<SimbodyRobot> BuildSimbodyRobot(const std::string& urdf_path,
   robot->joints.resize(joint_order.size());
   robot->joint_names = joint_order;
 
+  // urdfdom accepts a kinematic loop (a link that is the child of two joints, of itself, or a cycle
+  // of joints): the walk below would meet a link twice (and never end) or never reach it, and
+  // Simbody would fail later with an internal error naming neither. Refused, naming the link.
+  auto refuse_loop = [&](const std::string& link_name, const char* how) {
+    for (const auto& [name, link] : urdf_model->links_) {  // urdfdom's links own their children
+      link->child_links.clear();
+      link->child_joints.clear();
+    }
+    throw std::runtime_error("BuildSimbodyRobot: link '" + link_name + "' of '" + urdf_path + "' " +
+                             how + " '" + root->name +
+                             "' (a kinematic loop or a second tree); only one tree is supported");
+  };
   // Depth-first over the tree; Simbody requires parents before children.
   std::vector<std::pair<urdf::LinkConstSharedPtr, SimTK::MobilizedBodyIndex>> stack;
   stack.emplace_back(root, robot->base.getMobilizedBodyIndex());
@@ -142,6 +154,9 @@ std::unique_ptr<SimbodyRobot> BuildSimbodyRobot(const std::string& urdf_path,
     stack.pop_back();
     for (const urdf::JointSharedPtr& joint : link->child_joints) {
       const urdf::LinkConstSharedPtr child = urdf_model->getLink(joint->child_link_name);
+      if (!child || robot->link_index.count(child->name) != 0) {
+        refuse_loop(joint->child_link_name, "is met twice on the walk from the root link");
+      }
       const SimTK::Vec3 axis(joint->axis.x, joint->axis.y, joint->axis.z);
       if (axis.norm() < 1e-12) {
         throw std::runtime_error("BuildSimbodyRobot: joint '" + joint->name + "' has a zero axis");
@@ -158,6 +173,9 @@ std::unique_ptr<SimbodyRobot> BuildSimbodyRobot(const std::string& urdf_path,
       robot->link_index[child->name] = pin.getMobilizedBodyIndex();
       stack.emplace_back(child, pin.getMobilizedBodyIndex());
     }
+  }
+  for (const auto& [name, link] : urdf_model->links_) {
+    if (robot->link_index.count(name) == 0) refuse_loop(name, "is not reached from the root link");
   }
   return robot;
 }

@@ -8,6 +8,7 @@
 //   if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -28,6 +29,24 @@ inline std::optional<int> Parse(CLI::App& app, int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
+}
+
+/// CLI11 answers an unknown first word of a program with subcommands with "A subcommand is
+/// required", which does not name it. Returns true (after printing "PROG: unknown subcommand
+/// 'WORD' (expected a, b, ...; see --help)" on stderr) if argv[1] is a word that names none of
+/// `app`'s subcommands; call it before Parse and exit kExitUsage on true.
+inline bool RefuseUnknownSubcommand(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  std::string known;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == argv[1]) return false;
+    known += (known.empty() ? "" : ", ") + sub->get_name();
+  }
+  std::string prog = argv[0];
+  prog = prog.substr(prog.find_last_of('/') + 1);
+  std::cerr << prog << ": unknown subcommand '" << argv[1] << "' (expected " << known
+            << "; see --help)\n";
+  return true;
 }
 
 /// A finite number in [lo, hi] (or (lo, hi] if lo_open). The message reads e.g.

@@ -119,6 +119,7 @@ int DoMain(int argc, char** argv) {
   recover->add_option("-o,--output", recover_out, "output file (default FILE.recovered.mcap)");
 
   for (CLI::App* sub : {record, play_cmd, info, exp, recover}) sub->fallthrough(false);
+  if (stork::cli::RefuseUnknownSubcommand(app, argc, argv)) return 2;
 
   try {
     app.parse(argc, argv);

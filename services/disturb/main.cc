@@ -118,10 +118,7 @@ int DoMain(int argc, char** argv) {
   p->add_option("--at", push.at, "simulation time to start the push [s], >= 0 (default: at once)");
   AddCommon(p, common);
 
-  if (argc >= 2 && argv[1][0] != '-' && std::string(argv[1]) != "ball" && std::string(argv[1]) != "push") {
-    std::fprintf(stderr, "stork-disturb: unknown subcommand '%s' (expected ball or push; see --help)\n", argv[1]);
-    return kExitUsage;
-  }
+  if (stork::cli::RefuseUnknownSubcommand(app, argc, argv)) return kExitUsage;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -143,10 +143,7 @@ TEST_CASE("stork-sim: bad flags and configs exit 2 with a message naming them", 
       {{"--runtime-config", File("rt_unknown.yaml", "command_timeot: 1\n")},
        {"rt_unknown.yaml:1: command_timeot", "unknown setting"}},
   };
-  for (Case& c : ConfigCases("sim", "--config", "ground_contact", "stiffness", "-3")) {
-    // A URDF with a kinematic loop is a known issue (see the [!mayfail] test case).
-    if (Join(c.args).find("loop_urdf") == std::string::npos) cases.push_back(c);
-  }
+  for (Case& c : ConfigCases("sim", "--config", "ground_contact", "stiffness", "-3")) cases.push_back(c);
   CheckCases(STORK_SIM_EXE, cases);
 }
 #endif
@@ -167,7 +164,7 @@ TEST_CASE("stork-disturb: bad ball and push arguments exit 2 with a message nami
     return args;
   };
   CheckCases(STORK_DISTURB_EXE, {
-      {{"kick"}, {"kick"}},
+      {{"kick"}, {"unknown subcommand 'kick'", "ball, push"}},
       {{"ball", "--bogus"}, {"--bogus"}},
       {{"ball", "--from", "front"}, {"--mass"}},  // required
       {{"ball", "--from", "front", "--mass"}, {"--mass"}},
@@ -245,6 +242,7 @@ TEST_CASE("stork-bag: bad subcommand arguments exit 2 with a message naming them
   const std::string not_mcap = File("not_a_bag.mcap", "urdf: x\n");
   CheckCases(STORK_BAG_EXE, {
       {{}, {"subcommand"}},
+      {{"bogus"}, {"unknown subcommand 'bogus'", "record"}},
       {{"--log-level", "loud", "info", bag}, {"--log-level", "loud"}},
       {{"record", "--bogus"}, {"--bogus"}},
       {{"record", "--duration"}, {"--duration"}},
@@ -303,18 +301,3 @@ TEST_CASE("stork-wbc: nan timeouts and bad URDFs exit 2 with a message", "[syste
 }
 #endif
 
-// Known issues in code other developers are changing right now (docs/robustness.md, "Open"):
-// reported on every run, not failing it.
-TEST_CASE("known issues: bad input that is not yet refused with exit 2", "[system][bad_input][!mayfail]") {
-#ifdef STORK_SIM_EXE
-  // A URDF with a kinematic loop (urdfdom accepts it; dyn::LoadUrdfModel refuses it) gets past
-  // BuildSimbodyRobot (sim/simbody_model.cc), whose tree walk never reaches the loop, and ends in
-  // a SimTK "internal bug" exception that names neither the file nor the loop.
-  std::vector<Case> sim;
-  for (const Case& c : ConfigCases("sim", "--config", "ground_contact", "stiffness", "-3")) {
-    if (Join(c.args).find("loop_urdf") != std::string::npos) sim.push_back(c);
-  }
-  CheckCases(STORK_SIM_EXE, sim);
-#endif
-  SUCCEED();
-}

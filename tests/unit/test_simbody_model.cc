@@ -1,7 +1,12 @@
 // The Simbody model builder: mass, frame placement against an independent URDF chain, and the
 // Stork <-> Simbody state mapping.
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -141,4 +146,32 @@ TEST_CASE("BuildSimbodyRobot rejects a joint_order that does not match the URDF"
                     Catch::Contains("right_ankle_pitch"));
   CHECK_THROWS_WITH(stork::sim::BuildSimbodyRobot("/nonexistent.urdf", StorkJointOrder()),
                     Catch::Contains("/nonexistent.urdf"));
+}
+
+TEST_CASE("BuildSimbodyRobot refuses a URDF with a kinematic loop, naming the file and the link",
+          "[unit]") {
+  std::ifstream in(STORK_URDF);
+  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Re-parent one joint of the robot: each edit below is a URDF that urdfdom accepts or refuses;
+  // either way BuildSimbodyRobot must end with an exception that names the file.
+  struct Edit {
+    std::string joint, new_parent;
+  };
+  // left_hip_yaw hung from left_foot: the left leg is a loop no longer reached from the torso.
+  // right_hip_yaw hung from right_foot: the same on the other side.
+  for (const Edit& e : {Edit{"left_hip_yaw", "left_foot"}, Edit{"right_hip_yaw", "right_foot"}}) {
+    INFO(e.joint << " -> " << e.new_parent);
+    std::string text = urdf;
+    const std::string parent = "<parent link=\"torso\"/>";
+    const std::size_t joint = text.find("<joint name=\"" + e.joint + "\"");
+    REQUIRE(joint != std::string::npos);
+    const std::size_t at = text.find(parent, joint);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, parent.size(), "<parent link=\"" + e.new_parent + "\"/>");
+    const std::string path = "/tmp/stork_test_loop_" + std::to_string(::getpid()) + ".urdf";
+    std::ofstream(path) << text;
+    CHECK_THROWS_WITH(stork::sim::BuildSimbodyRobot(path, StorkJointOrder()),
+                      Catch::Contains(path) && Catch::Contains("loop"));
+    std::remove(path.c_str());
+  }
 }
