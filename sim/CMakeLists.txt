@@ -5,7 +5,7 @@ target_include_directories(stork_simbody_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_include_directories(stork_simbody_model SYSTEM PUBLIC ${Simbody_INCLUDE_DIR})
 target_link_libraries(stork_simbody_model
   PUBLIC ${Simbody_LIBRARIES} Eigen3::Eigen
-  PRIVATE urdfdom::urdfdom_model stork_warnings)
+  PRIVATE urdfdom::urdfdom_model stork_model stork_warnings)
 # Debian's Simbody is built without NDEBUG, and SimTKcommon's StateImpl.h changes the layout of
 # CacheEntryInfo under NDEBUG; inline copies compiled with -DNDEBUG (CMake Release) crash inside
 # realizeTopology(). Everything that includes <Simbody.h> must be compiled without NDEBUG, so the

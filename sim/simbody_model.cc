@@ -5,6 +5,8 @@
 
 #include <urdf_parser/urdf_parser.h>
 
+#include "model/urdf_checks.h"
+
 namespace stork::sim {
 namespace {
 
@@ -97,6 +99,7 @@ std::unique_ptr<SimbodyRobot> BuildSimbodyRobot(const std::string& urdf_path,
   if (!urdf_model) throw std::runtime_error("BuildSimbodyRobot: cannot parse URDF '" + urdf_path + "'");
   const urdf::LinkConstSharedPtr root = urdf_model->getRoot();
   if (!root) throw std::runtime_error("BuildSimbodyRobot: URDF '" + urdf_path + "' has no root link");
+  dyn::CheckUrdfPhysical(*urdf_model, urdf_path, "BuildSimbodyRobot");
 
   // Check the joint types and that joint_order names exactly the movable joints.
   std::set<std::string> movable;

@@ -1,4 +1,5 @@
 #include "model/model.h"
+#include "model/urdf_checks.h"
 
 #include <fstream>
 #include <map>
@@ -162,6 +163,7 @@ Model LoadUrdfModel(const std::string& urdf_path, const std::vector<std::string>
       }
     }
   } break_cycles{urdf_model};
+  CheckUrdfPhysical(*urdf_model, urdf_path, "LoadUrdfModel");
 
   std::set<std::string> movable;
   for (const auto& [name, joint] : urdf_model->joints_) {

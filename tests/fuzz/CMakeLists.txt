@@ -58,7 +58,8 @@ if(EXISTS ${STORK_ROOT}/services/wbc/wbc_config.cc)
   target_compile_definitions(fuzz_config_loaders PUBLIC STORK_FUZZ_HAVE_WBC=1)
 endif()
 
-add_library(fuzz_model STATIC ${STORK_ROOT}/common/model/model.cc ${STORK_ROOT}/common/dynamics/dynamics.cc)
+add_library(fuzz_model STATIC ${STORK_ROOT}/common/model/model.cc ${STORK_ROOT}/common/model/urdf_checks.cc
+  ${STORK_ROOT}/common/dynamics/dynamics.cc)
 target_include_directories(fuzz_model PUBLIC ${STORK_ROOT}/common)
 target_link_libraries(fuzz_model PUBLIC urdfdom::urdfdom_model Eigen3::Eigen fuzz_flags)
 

@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <urdf_parser/urdf_parser.h>
 
+#include "model/model.h"
 #include "simbody_model.h"
 #include "types/robot_types.h"
 
@@ -148,30 +149,65 @@ TEST_CASE("BuildSimbodyRobot rejects a joint_order that does not match the URDF"
                     Catch::Contains("/nonexistent.urdf"));
 }
 
+/// The robot's URDF with the first `from` after `after` replaced by `to`, written to a file of
+/// its own; returns the path.
+std::string EditedUrdf(const std::string& after, const std::string& from, const std::string& to) {
+  std::ifstream in(STORK_URDF);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t start = text.find(after);
+  REQUIRE(start != std::string::npos);
+  const std::size_t at = text.find(from, start);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  static int n = 0;
+  const std::string path =
+      "/tmp/stork_test_urdf_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + ".urdf";
+  std::ofstream(path) << text;
+  return path;
+}
+
 TEST_CASE("BuildSimbodyRobot refuses a URDF with a kinematic loop, naming the file and the link",
           "[unit]") {
-  std::ifstream in(STORK_URDF);
-  const std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // Re-parent one joint of the robot: each edit below is a URDF that urdfdom accepts or refuses;
-  // either way BuildSimbodyRobot must end with an exception that names the file.
-  struct Edit {
-    std::string joint, new_parent;
-  };
-  // left_hip_yaw hung from left_foot: the left leg is a loop no longer reached from the torso.
-  // right_hip_yaw hung from right_foot: the same on the other side.
-  for (const Edit& e : {Edit{"left_hip_yaw", "left_foot"}, Edit{"right_hip_yaw", "right_foot"}}) {
-    INFO(e.joint << " -> " << e.new_parent);
-    std::string text = urdf;
-    const std::string parent = "<parent link=\"torso\"/>";
-    const std::size_t joint = text.find("<joint name=\"" + e.joint + "\"");
-    REQUIRE(joint != std::string::npos);
-    const std::size_t at = text.find(parent, joint);
-    REQUIRE(at != std::string::npos);
-    text.replace(at, parent.size(), "<parent link=\"" + e.new_parent + "\"/>");
-    const std::string path = "/tmp/stork_test_loop_" + std::to_string(::getpid()) + ".urdf";
-    std::ofstream(path) << text;
+  // left_hip_yaw hung from left_foot: the left leg is a loop no longer reached from the torso;
+  // the same on the right.
+  for (const std::string side : {"left", "right"}) {
+    INFO(side);
+    const std::string path = EditedUrdf("<joint name=\"" + side + "_hip_yaw\"", "<parent link=\"torso\"/>",
+                                        "<parent link=\"" + side + "_foot\"/>");
     CHECK_THROWS_WITH(stork::sim::BuildSimbodyRobot(path, StorkJointOrder()),
                       Catch::Contains(path) && Catch::Contains("loop"));
     std::remove(path.c_str());
   }
+}
+
+TEST_CASE("both robot builders refuse non-physical masses, inertias and joint limits, naming them",
+          "[unit]") {
+  struct Edit {
+    std::string after, from, to, names;
+  };
+  const std::vector<Edit> edits = {
+      {"<link name=\"torso\"", "<mass value=\"22.0\"/>", "<mass value=\"-1\"/>", "mass"},
+      {"<link name=\"torso\"", "<mass value=\"22.0\"/>", "<mass value=\"0\"/>", "mass"},
+      {"<link name=\"torso\"", "ixx=\"0.4884\"", "ixx=\"-1\"", "positive definite"},
+      {"<link name=\"torso\"", "ixx=\"0.4884\"", "ixx=\"2.0\"", "triangle"},
+      {"<joint name=\"left_hip_roll\"", "lower=\"-0.35\" upper=\"0.6\"",
+       "lower=\"1\" upper=\"-1\"", "lower"},
+      {"<joint name=\"left_hip_roll\"", "effort=\"150\"", "effort=\"-5\"", "effort"},
+      {"<joint name=\"left_hip_roll\"", "velocity=\"12\"", "velocity=\"-12\"", "velocity"},
+  };
+  for (const Edit& e : edits) {
+    INFO(e.to);
+    const std::string path = EditedUrdf(e.after, e.from, e.to);
+    const std::string who = e.after.substr(e.after.find('"') + 1);  // the link or joint name
+    const std::string name = "'" + who.substr(0, who.size() - 1) + "'";
+    // (Catch's combined matchers hold their parts by reference: built inside each check.)
+    CHECK_THROWS_WITH(stork::sim::BuildSimbodyRobot(path, StorkJointOrder()),
+                      Catch::Contains(path) && Catch::Contains(e.names) && Catch::Contains(name));
+    CHECK_THROWS_WITH(stork::dyn::LoadUrdfModel(path, StorkJointOrder()),
+                      Catch::Contains(path) && Catch::Contains(e.names) && Catch::Contains(name));
+    std::remove(path.c_str());
+  }
+  // The robot itself passes both.
+  CHECK_NOTHROW(stork::sim::BuildSimbodyRobot(STORK_URDF, StorkJointOrder()));
+  CHECK_NOTHROW(stork::dyn::LoadUrdfModel(STORK_URDF, StorkJointOrder()));
 }
