@@ -32,10 +32,10 @@ TEST_CASE("the loop is deterministic: two runs give identical command streams", 
 
 // One-foot stance (issue 4, item 1): on one foot within 5 s, then held with the horizontal CoM
 // within 5 mm of its target (relative to the stance foot, from 1 s into the hold) under both
-// schemes; perfect state and the Kalman filter on noisy sensors. 12 s simulated per run (the hold
-// is then ~10 s; docs/wbc.md has the 30 s runs), about 10 s wall each.
+// schemes. With the Kalman filter on noisy sensors (the issue's case) 35 s simulated, so the hold
+// is >= 30 s (~6 s wall per scheme on an idle machine); with perfect state 12 s.
 void CheckStance(bool kf) {
-  constexpr double kDuration = 12.0;
+  const double kDuration = kf ? 35.0 : 12.0;
   for (const auto scheme : {stork::wbc::Scheme::kWbcOnly, stork::wbc::Scheme::kTpmpc}) {
     stork::loop::LoopOptions o = Options(scheme, kDuration);
     o.kalman_filter = kf;
@@ -46,7 +46,7 @@ void CheckStance(bool kf) {
     CHECK(s.survived);
     CHECK(s.one_foot_time >= 0.0);
     CHECK(s.one_foot_time <= 5.0);
-    CHECK(s.hold_time >= kDuration - 5.0);
+    CHECK(s.hold_time >= kDuration - 5.0);  // >= 30 s with the KF
     CHECK(s.max_com_error_hold_xy <= 0.005);
   }
 }
@@ -56,7 +56,7 @@ TEST_CASE("one-foot stance with perfect state: reached within 5 s, CoM within 5 
   CheckStance(false);
 }
 
-TEST_CASE("one-foot stance with the KF on noisy sensors: reached within 5 s, CoM within 5 mm",
+TEST_CASE("one-foot stance with the KF on noisy sensors: reached within 5 s, held 30 s, CoM within 5 mm",
           "[integration][loop]") {
   CheckStance(true);
 }
