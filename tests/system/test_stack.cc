@@ -4,7 +4,9 @@
 //     in-process loop's for the same scenario and configs (issue 4, item 3);
 //   - realtime: 20 s with all processes under the realtime scheduling of `deploy/stork up`, a 2 kg
 //     frontal ball at 8 s; the simulator's count of ticks whose applied command is more than 2
-//     ticks old stays under 3 %, the robot stands, the latency distribution is printed.
+//     ticks old stays under 3 %, the robot stands, the latency distribution is printed;
+//   - realtime stance: both schemes, 35 s each, on one foot within 5 s and a 30 s hold with the
+//     true CoM within 5 mm of the WBC's target, from GroundTruth (issue 4, item 1).
 // Each test uses its own DDS domain, bounds its run time and stops what it started by PID.
 
 #include <chrono>
@@ -89,7 +91,7 @@ std::string DerivedPlannerConfig(const std::string& dir) {
 struct Services {
   /// `rt`: the realtime scheduling of `deploy/stork up` (realtime case only).
   Services(int domain, const std::string& mode, const std::string& logs, const std::string& planner_cfg,
-           bool rt = false) {
+           bool rt = false, const std::string& scheme = "tpmpc") {
     const auto env = Env(domain);
     const RtCommand e = Rt(STORK_ESTIMATOR_EXE,
                            {"--mode", mode, "--estimator", "kf", "--config",
@@ -100,7 +102,7 @@ struct Services {
                            {"--mode", mode, "--config", planner_cfg, "--log-level", "warn"}, 60, false, rt);
     planner = std::make_unique<ChildProcess>(p.path, p.args, env, logs + "_planner");
     const RtCommand w = Rt(STORK_WBC_EXE,
-                           {"--mode", mode, "--scheme", "tpmpc", "--config", kConfigDir + "/wbc.yaml",
+                           {"--mode", mode, "--scheme", scheme, "--config", kConfigDir + "/wbc.yaml",
                             "--log-level", "warn"},
                            70, false, rt);
     wbc = std::make_unique<ChildProcess>(w.path, w.args, env, logs + "_wbc");
@@ -409,4 +411,113 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
   // pipeline (lost or late commands: ~100 %) fails.
   CHECK(*stale <= 0.03 * *ticks);
   CHECK(*p50 > 0.0);
+}
+
+// Issue 4, item 1 in realtime mode: from the double-support start, on one foot within 5 s, the
+// one-foot hold kept for 30 s with the true CoM within 5 mm (horizontal) of the WBC's target,
+// under both schemes, Kalman filter and sensor noise on, all processes under `deploy/stork up`'s
+// realtime scheduling. The target is the stand planner's hold target (services/wbc/stand_planner.cc):
+// com_offset from the stance sole centre (contact.sole_centre_x ahead of the ankle, sole_depth
+// below it) along the stance foot's heading, so the true error is computed from GroundTruth alone:
+// e = (p_CoM - p_sole)_xy - R_yaw * offset_xy, from 1 s after the WBC reports PHASE_ONE_FOOT (as
+// the in-process loop's max_com_error_hold_xy). 35 s simulated per scheme (~80 s for both).
+TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 5 mm, both schemes",
+          "[system]") {
+  constexpr double kDuration = 35.0;
+  const stork::wbc::WbcConfig wcfg = stork::wbc::LoadWbcConfig(kConfigDir + "/wbc.yaml");
+  const int st = static_cast<int>(wcfg.stand.stance);
+  const double side = wcfg.stand.stance == stork::Foot::kLeft ? 1.0 : -1.0;
+  const Eigen::Vector3d sole_F(wcfg.contact.sole_centre_x, 0.0, -wcfg.contact.sole_depth);
+  const Eigen::Vector2d offset(wcfg.stand.com_offset.x(), -side * wcfg.stand.com_offset.y());
+  int n = 0;
+  for (const std::string scheme : {"tpmpc", "wbc-only"}) {
+    INFO("scheme " << scheme);
+    const int domain = stork::test::TestDomainId(2 + n++);
+    setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+    const std::string logs = stork::test::TestLogDir() + "/stack_stance_" + scheme;
+    const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
+    stork::dds::ParticipantOptions po;
+    po.mode = stork::dds::Mode::kRealtime;
+    stork::dds::Participant participant(po);
+    stork::dds::Reader<stork::msg::GroundTruth> truth(participant);
+    stork::dds::Reader<stork::msg::WbcDiagnostics> diag(participant);
+    Services services(domain, "realtime", logs, planner_cfg, true, scheme);
+    std::this_thread::sleep_for(1000ms);  // the services build their models first
+    const RtCommand sc = Rt(STORK_SIM_EXE,
+                            {"--mode", "realtime", "--duration", Fmt(kDuration), "--config",
+                             kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "info"},
+                            80, true, true);
+    ChildProcess sim(sc.path, sc.args, Env(domain), logs + "_sim");
+
+    std::uint64_t lift_tick = 0, hold_tick = 0, last_tick = 0, used = 0;
+    bool lifted = false, holding = false;
+    double max_error = 0.0;
+    std::vector<stork::msg::GroundTruth> pending;  // truth samples before the hold is known
+    stork::msg::GroundTruth g;
+    stork::msg::WbcDiagnostics d;
+    const auto error_of = [&](const stork::msg::GroundTruth& s) {
+      const auto& pf = s.foot_position()[static_cast<std::size_t>(st)];
+      const auto& qf = s.foot_orientation()[static_cast<std::size_t>(st)];
+      const Eigen::Quaterniond q_WF(qf.w(), qf.x(), qf.y(), qf.z());
+      const Eigen::Vector3d p_sole = Eigen::Vector3d(pf.x(), pf.y(), pf.z()) + q_WF * sole_F;
+      Eigen::Vector3d heading = q_WF * Eigen::Vector3d::UnitX();
+      const double yaw = std::atan2(heading.y(), heading.x());
+      const Eigen::Vector2d target = Eigen::Rotation2Dd(yaw) * offset;
+      const Eigen::Vector2d rel(s.com_position().x() - p_sole.x(), s.com_position().y() - p_sole.y());
+      return (rel - target).norm();
+    };
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (std::chrono::steady_clock::now() < deadline) {
+      while (diag.Take(d)) {
+        if (!holding && d.phase() == stork::msg::PHASE_ONE_FOOT) {
+          holding = true;
+          hold_tick = d.header().tick();
+        }
+      }
+      bool got = truth.WaitTake(g, 50ms);
+      for (bool more = got; more; more = truth.Take(g)) {
+        got = true;
+        last_tick = std::max<std::uint64_t>(last_tick, g.header().tick());
+        if (!lifted && g.one_foot_phase()) {
+          lifted = true;
+          lift_tick = g.header().tick();
+        }
+        if (lifted) pending.push_back(g);
+      }
+      if (holding) {
+        for (const auto& s : pending) {
+          if (s.header().tick() < hold_tick + 1000) continue;
+          max_error = std::max(max_error, error_of(s));
+          ++used;
+        }
+        pending.clear();
+      }
+      if (!got && !sim.running()) break;
+    }
+    std::optional<int> sim_rc = sim.WaitExit(5000ms);
+    if (!sim_rc) sim_rc = sim.Stop();
+    services.Stop();
+    const std::string out = sim.Stdout();
+    INFO("sim:\n" << out << sim.Stderr().substr(0, 3000));
+    INFO(services.Logs());
+    REQUIRE(*sim_rc == 0);
+    const double hold_s = 1e-3 * static_cast<double>(last_tick - hold_tick);
+    std::printf("realtime stance, %s: one foot at %.3f s, hold from %.3f s for %.1f s, max |CoM error| "
+                "%.2f mm over %llu GroundTruth samples; %s\n",
+                scheme.c_str(), 1e-3 * static_cast<double>(lift_tick), 1e-3 * static_cast<double>(hold_tick),
+                hold_s, 1e3 * max_error, static_cast<unsigned long long>(used),
+                out.substr(out.find("stale command ticks"), out.find('\n', out.find("stale command ticks")) -
+                                                                 out.find("stale command ticks")).c_str());
+    std::fflush(stdout);
+    REQUIRE(lifted);
+    REQUIRE(holding);
+    CHECK(1e-3 * static_cast<double>(lift_tick) <= 5.0);
+    CHECK(hold_s >= 30.0);
+    // Enough of the hold reached this normal-priority reader to see it: a realtime reader keeps
+    // only the newest sample, so under load it skips some (13,000 of 31,000 at load 12).
+    CHECK(static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0));
+    CHECK(max_error <= 0.005);
+    CHECK(out.find("verdict               alive") != std::string::npos);
+    CHECK(out.find(" standing\n") != std::string::npos);
+  }
 }
