@@ -69,6 +69,7 @@ PublisherReport ParsePublisherReport(const std::string& text) {
       t.failures = U64(kv, "failures", line);
       t.reliability = Str(kv, "reliability");
       t.guid = Str(kv, "guid");
+      t.acked = Str(kv, "acked") != "0";
       if (TopicIndex(t.topic) < 0) throw std::runtime_error("publisher report: unknown topic " + t.topic);
       r.topics.push_back(t);
     } else if (first == "ticks") {
@@ -193,6 +194,9 @@ LoadCheck CheckLoadRecording(const std::string& mcap_path, const PublisherReport
     if (w.failures != 0 || w.seq_jumps != 0) {
       mine.push_back(t + std::to_string(w.failures) + " write failures and " +
                      std::to_string(w.seq_jumps) + " sequence jumps at the writer");
+    }
+    if (!w.acked) {
+      mine.push_back(t + "the reliable writer's samples were not all acknowledged within 10 s");
     }
     if (w.last_seq - w.first_seq + 1 != w.written && w.written != 0) {
       mine.push_back(t + "the writer's sequence numbers do not span its writes");

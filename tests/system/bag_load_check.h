@@ -6,7 +6,8 @@
 // duplicate, nothing outside the writer's range), every payload is the one written with that
 // number (header.tick = its write index, header.stamp_ns = the seeded hash), the recorder's own
 // accounting agrees (stork.recording: received = written, lost 0, SampleLostStatus 0, nothing
-// before start, one writer), and the channel's reliability is the writer's.
+// before start, one writer), the channel's reliability is the writer's, and a reliable writer saw
+// every sample acknowledged before the publisher ended.
 
 #include <cstdint>
 #include <iosfwd>
@@ -26,6 +27,7 @@ struct WrittenTopic {
   std::uint64_t failures = 0;
   std::string reliability;  ///< "reliable" or "best_effort"
   std::string guid;
+  bool acked = true;  ///< reliable writers: every sample acknowledged before the publisher ended
 };
 
 struct PublisherReport {

@@ -11,7 +11,7 @@
 // what the writer wrote:
 //
 //   topic stork/sensor_data written 60000 first_seq 1 last_seq 60000 seq_jumps 0 failures 0
-//         reliability best_effort guid 01.0f...
+//         reliability best_effort guid 01.0f... acked 1 service sim
 //
 // plus the publisher's own timing (late ticks). Exit 0 if every write succeeded, 1 otherwise, 3 if
 // the readers did not match, 2 on bad flags.
@@ -122,11 +122,17 @@ class LoadTopic {
          << (qos.reliability().kind == eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS
                  ? "reliable"
                  : "best_effort")
-         << " guid " << dds()->guid();
+         << " guid " << dds()->guid() << " acked " << (acked_ ? 1 : 0);
     return line.str();
   }
   std::uint64_t failures() const { return failures_ + seq_jumps_; }
   std::uint32_t index() const { return index_; }
+  /// Reliable writers: waits up to `timeout_s` until every matched reader acknowledged every
+  /// sample (best-effort writers: at once). Booked in the report as "acked".
+  void WaitAcknowledged(int timeout_s) {
+    acked_ = dds()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s, 0)) ==
+             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   const char* topic() const { return kLoadTopics[index_]; }
 
  protected:
@@ -151,6 +157,7 @@ class LoadTopic {
 
  private:
   std::uint64_t written_ = 0, first_ = 0, last_ = 0, seq_jumps_ = 0, failures_ = 0;
+  bool acked_ = false;
 };
 
 template <typename Msg>
@@ -261,7 +268,7 @@ int RunService(const ServiceSpec& spec, const Options& o, int up, int go) {
     for (auto& t : topics) t->Write(o.seed, k);
   }
   // Reliable writers: every sample acknowledged by every matched reader (best-effort: no-op).
-  for (auto& t : topics) t->dds()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
+  for (auto& t : topics) t->WaitAcknowledged(10);
   std::ostringstream report;
   std::uint64_t failures = 0;
   for (auto& t : topics) {
