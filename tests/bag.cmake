@@ -38,5 +38,5 @@ target_link_libraries(test_bag_load PRIVATE
   stork_bag_load_check stork_bag_core stork_mcap stork_test_support Catch2::Catch2WithMain stork_warnings)
 add_dependencies(test_bag_load stork-bag bag_load_publisher)
 target_compile_definitions(test_bag_load PRIVATE STORK_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-# ~25 s: 12 s of publishing, start-up, two reads of a ~100 MB (uncompressed) recording.
+# ~15 s: 12 s of publishing, start-up, reads of a ~90 MB (uncompressed) recording.
 catch_discover_tests(test_bag_load PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS system)
