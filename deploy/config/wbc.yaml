@@ -61,6 +61,8 @@ stand:                         # double support -> shift -> lift -> hold (target
   swing_lift: [0.20, 0.25, 0.13]   # tuned: swing foot hold from its lift-off point: x fwd, y to the stance side, z up [m]
   swing_rpy: [-0.12, 0.0, 0.66]    # tuned: swing foot orientation after the lift: roll, yaw towards the stance side, pitch [rad]
   swing_posture: [0.68, 0.29, -1.19, 0.81, 0.26]  # tuned (default [0, 0, -0.5, 1, -0.5]): swing leg posture target: hip yaw, roll (to the stance side), pitch, knee, ankle [rad]
+  resume_min_clearance: 0.02   # resume (a restarted stork-wbc): on one foot if the swing sole's lowest corner is this far above the stance sole [m]
+  resume_blend_time: 1.0       # resume on one foot: CoM, torso and swing posture blend from the current pose to the hold targets over this [s]
 
 safe:
   damping: 3.0                 # safe-mode joint damping [N m s/rad]

@@ -7,13 +7,17 @@
 // cores. Realtime: the newest RobotState and the newest SwingPlan. A rejected RobotState, or in
 // realtime one older than --stale-ms on receipt, gives the core's safe damping torque.
 //
-// Start-up: the JointCommand writer, which stork-sim waits for before tick 0, is only created once
+// Start-up: the first usable RobotState decides where the stand sequence begins
+// (WholeBodyController::Resume): a restarted process finds the robot on one foot and resumes in the
+// hold; otherwise the full sequence from double support.
+// The JointCommand writer, which stork-sim waits for before tick 0, is only created once
 // the RobotState writer (and, with tpmpc, the SwingPlan writer) has matched, plus a settle time, so
 // the simulator cannot start before this process can hear tick 0.
 
 #include <signal.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -276,6 +280,7 @@ class WbcProcess {
       ++counters_.stale;
       stale = true;
     }
+    if (!start_decided_ && have_state_ && !stale) Start(k);
     const wbc::SwingReference* swing = SwingFor(k);
     const wbc::WbcOutput& out = controller_.Step(state_, swing, stale || !have_state_);
     stork::dds::ToMsg(out.command, command_msg_);
@@ -289,6 +294,22 @@ class WbcProcess {
       spdlog::info("tick {}: phase {} -> {}", k, wbc::ToString(last_phase_), wbc::ToString(out.phase));
       last_phase_ = out.phase;
     }
+  }
+
+  /// The first usable RobotState: where the robot is in the stand sequence (this process may be a
+  /// restart with the robot on one foot, held by the simulator's safe mode): the core's Resume.
+  void Start(std::uint64_t k) {
+    start_decided_ = true;
+    const std::array<bool, stork::kNumFeet> contact{
+        {state_msg_.foot_contact()[0], state_msg_.foot_contact()[1]}};
+    const wbc::ResumeDecision d = controller_.Resume(state_, &contact);
+    const auto& a = d.assessment;
+    spdlog::info("tick {}: start in {} ({}; swing sole {:.3f} m above the stance sole, contacts "
+                 "left {} right {})",
+                 k, d.phase == wbc::StandPhase::kHold ? "the one-foot hold (resumed)" : "double support",
+                 a.reason, a.swing_clearance, contact[0] ? "loaded" : "free",
+                 contact[1] ? "loaded" : "free");
+    last_phase_ = d.phase;
   }
 
   void PrintSummary() const {
@@ -333,6 +354,7 @@ class WbcProcess {
   stork::msg::WbcDiagnostics diagnostics_msg_;
   stork::FloatingBaseState state_, scratch_;
   bool have_state_ = false;
+  bool start_decided_ = false;
   stork::planner::SwingPlanResult plan_;
   std::uint64_t plan_tick_ = 0;
   bool have_plan_ = false;

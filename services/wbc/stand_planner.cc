@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace stork::wbc {
 namespace {
@@ -61,7 +62,100 @@ void StandPlanner::Reset() {
   started_ = false;
   lift_captured_ = false;
   hold_captured_ = false;
+  resumed_ = false;
   targets_ = StandTargets{};
+}
+
+StartAssessment StandPlanner::Assess(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
+                                     const std::array<bool, kNumFeet>* contact) const {
+  const int st = static_cast<int>(stance_);
+  const int sw = static_cast<int>(swing_);
+  StartAssessment a;
+  // The stance sole's plane (its normal the stance foot's z axis), independent of the estimated
+  // base orientation: both feet come from the same leg kinematics.
+  const Eigen::Vector3d n = X_WF[st].rotation().col(2);
+  const Eigen::Vector3d p0 =
+      X_WF[st] * Eigen::Vector3d(contact_.sole_centre_x, 0.0, -contact_.sole_depth);
+  a.swing_clearance = std::numeric_limits<double>::infinity();
+  for (const double dx : {-0.5, 0.5}) {
+    for (const double dy : {-0.5, 0.5}) {
+      const Eigen::Vector3d corner =
+          X_WF[sw] * Eigen::Vector3d(contact_.sole_centre_x + dx * contact_.sole_length,
+                                     dy * contact_.sole_width, -contact_.sole_depth);
+      a.swing_clearance = std::min(a.swing_clearance, n.dot(corner - p0));
+    }
+  }
+  if (contact != nullptr) {
+    a.contacts_known = true;
+    a.contact = *contact;
+  }
+  if (!std::isfinite(a.swing_clearance)) {
+    a.reason = "non-finite foot poses";
+  } else if (a.swing_clearance < stand_.resume_min_clearance) {
+    a.reason = "both soles down";
+  } else if (a.contacts_known && !a.contact[st]) {
+    a.reason = "swing sole lifted but the stance foot is not loaded";
+  } else if (a.contacts_known && a.contact[sw]) {
+    a.reason = "swing sole lifted but the swing foot is loaded";
+  } else {
+    a.on_one_foot = true;
+    a.reason = a.contacts_known ? "swing sole lifted and unloaded, stance foot loaded"
+                                : "swing sole lifted (contacts unknown)";
+  }
+  return a;
+}
+
+void StandPlanner::ResumeHold(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
+                              const Eigen::Vector3d& com, const Eigen::Matrix3d& R_WT,
+                              const JointVector& q) {
+  Reset();
+  Capture(X_WF, com, R_WT, q);
+  const int sw = static_cast<int>(swing_);
+  // The nominal hold torso target, as the lift blends to it: R_shift exp(hold_rotvec).
+  const Eigen::Matrix3d R_hold = R_shift_ * ExpRotation(hold_rotvec_);
+  R_resume_ = R_WT;
+  resume_rotvec_ = LogRotation(R_WT.transpose() * R_hold);
+  com_lift_ = com;  // the CoM blend starts where the CoM is (no drift at the capture)
+  q_lift_ = q;      // stance leg: held where it is; swing leg: blends to the hold posture
+  swing_p1_ = X_WF[sw].translation();
+  R_swing0_ = X_WF[sw].rotation();
+  lift_captured_ = true;
+  hold_captured_ = true;
+  resumed_ = true;
+}
+
+void StandPlanner::UpdateResumed(double t, const Eigen::Vector3d& drift) {
+  const int st = static_cast<int>(stance_);
+  const int sw = static_cast<int>(swing_);
+  StandTargets& g = targets_;
+  const Blend b = Quintic(t, stand_.resume_blend_time);
+  g.phase = StandPhase::kHold;
+  const Eigen::Vector3d dcom = com_hold_ - com_lift_;
+  g.com_p = com_lift_ + b.s * dcom + drift;
+  g.com_v = b.ds * dcom;
+  g.com_a = b.dds * dcom;
+  g.com_weight.setOnes();
+  g.R_torso = R_resume_ * ExpRotation(b.s * resume_rotvec_);
+  const Eigen::Vector3d axis_W = R_resume_ * resume_rotvec_;
+  g.w_torso = b.ds * axis_W;
+  g.dw_torso = b.dds * axis_W;
+  g.mode[st] = FootMode::kFlat;
+  g.mode[sw] = FootMode::kSwing;
+  g.min_force[st] = contact_.min_normal_force;
+  g.min_force[sw] = contact_.min_normal_force;
+  g.swing_active = true;
+  g.load_share[st] = 1.0;
+  g.load_share[sw] = 0.0;
+  g.swing_p = swing_p1_ + drift;
+  g.swing_v.setZero();
+  g.swing_a.setZero();
+  g.R_swing = R_swing0_;
+  g.w_swing.setZero();
+  g.dw_swing.setZero();
+  g.swing_weight = Eigen::Vector3d::Ones();
+  const int o = 5 * sw;
+  g.posture = q_lift_;
+  g.posture.segment<5>(o) += b.s * (q_hold_.segment<5>(o) - q_lift_.segment<5>(o));
 }
 
 Eigen::Vector3d StandPlanner::SwingEdgePoint() const {
@@ -123,6 +217,10 @@ const StandTargets& StandPlanner::Update(double t,
   // positions are stored relative to the drift at their capture.
   const Eigen::Vector3d drift =
       X_WF[st] * Eigen::Vector3d(contact_.sole_centre_x, 0.0, -contact_.sole_depth) - sole_centre_;
+  if (resumed_) {
+    UpdateResumed(t, drift);
+    return g;
+  }
 
   // Before the lift: CoM x, z and the torso blend over the shift; the lateral CoM row is weighted
   // down (it follows the torso roll). From the lift: the CoM blends from where the shift left it

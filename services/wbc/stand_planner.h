@@ -62,6 +62,16 @@ struct StandTargets {
   std::array<double, kNumFeet> min_force{{5.0, 5.0}};
 };
 
+/// What a start-up state says about where the robot is in the stand sequence (StandPlanner::Assess).
+struct StartAssessment {
+  bool on_one_foot = false;  ///< resume in the hold; false: the full sequence from double support
+  /// Lowest corner of the swing sole above the stance sole's plane [m].
+  double swing_clearance = 0.0;
+  bool contacts_known = false;  ///< `contact` came from the estimator
+  std::array<bool, kNumFeet> contact{{false, false}};  ///< estimator's foot contacts (Foot order)
+  const char* reason = "";  ///< why, for the log (static text)
+};
+
 class StandPlanner {
  public:
   explicit StandPlanner(const StandConfig& stand, const ContactConfig& contact);
@@ -77,6 +87,23 @@ class StandPlanner {
   const StandTargets& Update(double t, const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
                              const Eigen::Vector3d& com, const Eigen::Matrix3d& R_WT,
                              const JointVector& q);
+
+  /// Start-up assessment (no state change): on one foot when the swing sole's lowest corner is at
+  /// least stand.resume_min_clearance above the stance sole's plane and, if `contact` (the
+  /// estimator's, Foot order) is given, the stance foot is loaded and the swing foot is not.
+  StartAssessment Assess(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF,
+                         const std::array<bool, kNumFeet>* contact) const;
+
+  /// Enters the one-foot hold from the current state instead of the double-support start (a
+  /// restarted controller with the robot on one foot). Captures what Update's first call would
+  /// (stance sole, hold CoM and torso targets, swing-leg hold posture), then holds the swing foot
+  /// where it is and blends the CoM and torso from where they are, and the swing-leg posture from
+  /// its current angles, to the hold targets over stand.resume_blend_time (quintic, t = 0 at the
+  /// next Update). Reset() returns to the normal start.
+  void ResumeHold(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF, const Eigen::Vector3d& com,
+                  const Eigen::Matrix3d& R_WT, const JointVector& q);
+  /// ResumeHold was called (since the last Reset).
+  bool resumed() const { return resumed_; }
 
   const StandTargets& targets() const { return targets_; }
   Foot stance() const { return stance_; }
@@ -97,6 +124,8 @@ class StandPlanner {
  private:
   void Capture(const std::array<Eigen::Isometry3d, kNumFeet>& X_WF, const Eigen::Vector3d& com,
                const Eigen::Matrix3d& R_WT, const JointVector& q);
+  /// Update's targets after ResumeHold.
+  void UpdateResumed(double t, const Eigen::Vector3d& drift);
 
   StandConfig stand_;
   ContactConfig contact_;
@@ -105,6 +134,7 @@ class StandPlanner {
   bool started_ = false;
   bool lift_captured_ = false;
   bool hold_captured_ = false;
+  bool resumed_ = false;
 
   Eigen::Vector3d com0_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_hold_ = Eigen::Vector3d::Zero();
@@ -121,6 +151,9 @@ class StandPlanner {
   Eigen::Vector3d swing_p1_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d R_swing0_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d swing_rotvec_ = Eigen::Vector3d::Zero();  // log(R_swing0' R_swing1), in F0
+  // Resume: torso at the resume and log(R_resume' R_hold), in T_resume.
+  Eigen::Matrix3d R_resume_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d resume_rotvec_ = Eigen::Vector3d::Zero();
   StandTargets targets_;
 };
 

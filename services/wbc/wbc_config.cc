@@ -84,7 +84,8 @@ WbcConfig Parse(const Section& root) {
   s.RejectUnknownKeys({"stance_foot", "settle_time", "shift_time", "lift_time", "lift_fraction", "shift_min_stance_force", "com_offset",
                        "torso_rpy", "swing_lift", "swing_rpy", "swing_posture",
                        "lift_height_fraction", "lift_horizontal_start", "lift_com_start",
-                       "shift_torso_rpy", "shift_com_lateral_weight"});
+                       "shift_torso_rpy", "shift_com_lateral_weight", "resume_min_clearance",
+                       "resume_blend_time"});
   StandConfig& st = cfg.stand;
   std::string stance = "left";
   s.GetChoice("stance_foot", stance, {"left", "right"});
@@ -105,6 +106,8 @@ WbcConfig Parse(const Section& root) {
   s.Get("lift_horizontal_start", st.lift_horizontal_start, config::InRange(0.0, 0.95));
   s.Get("lift_com_start", st.lift_com_start, config::InRange(0.0, 0.95));
   Get5(s, "swing_posture", st.swing_posture);
+  s.Get("resume_min_clearance", st.resume_min_clearance, config::InRange(0.001, 0.5));
+  s.Get("resume_blend_time", st.resume_blend_time, config::InRange(0.01, 10.0));
   if (st.com_offset.z() <= 0.2) s.Fail("com_offset", "z (CoM height) must be > 0.2 m");
 
   const Section f = root.Sub("safe");

@@ -108,6 +108,14 @@ struct StandConfig {
   /// ankle pitch [rad]; the posture regulariser's target for the swing leg in lift and hold.
   Eigen::Matrix<double, 5, 1> swing_posture{(Eigen::Matrix<double, 5, 1>() << 0.0, 0.0, -0.5, 1.0,
                                              -0.5).finished()};
+  /// Resume (WholeBodyController::Resume, a restarted stork-wbc): the robot counts as on one foot
+  /// when the lowest corner of the swing sole is at least this far above the stance sole's plane
+  /// (and, where the estimator's contacts are known, the swing foot is unloaded and the stance foot
+  /// loaded) [m].
+  double resume_min_clearance = 0.02;
+  /// Resume on one foot: the CoM, torso, and swing-leg posture targets blend (quintic) from where
+  /// the robot is to the hold targets over this time [s].
+  double resume_blend_time = 1.0;
 };
 
 struct SafeConfig {

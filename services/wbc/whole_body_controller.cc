@@ -80,6 +80,48 @@ void WholeBodyController::Reset() {
   out_ = WbcOutput{};
 }
 
+ResumeDecision WholeBodyController::Resume(const FloatingBaseState& state,
+                                          const std::array<bool, kNumFeet>* contact) {
+  if (started_) {
+    throw std::logic_error("WholeBodyController::Resume after the first Step (call Reset() first)");
+  }
+  ResumeDecision d;
+  const bool finite = state.base_position.allFinite() && state.base_orientation.coeffs().allFinite() &&
+                      state.base_linear_velocity.allFinite() &&
+                      state.base_angular_velocity.allFinite() && state.joint_position.allFinite() &&
+                      state.joint_velocity.allFinite() &&
+                      std::abs(state.base_orientation.norm() - 1.0) < 1e-3;
+  if (!finite) {
+    d.assessment.reason = "non-finite state";
+    return d;
+  }
+  // Kinematics in a scratch Data: the controller's own state stays untouched, so a double-support
+  // decision leaves the normal start bit for bit as it was.
+  Eigen::VectorXd q = model_.NeutralConfiguration();
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(model_.nv);
+  q.head<3>() = state.base_position;
+  const Eigen::Quaterniond qn = state.base_orientation.normalized();
+  q[3] = qn.w();
+  q[4] = qn.x();
+  q[5] = qn.y();
+  q[6] = qn.z();
+  q.tail<kNumJoints>() = state.joint_position;
+  v.head<3>() = state.base_linear_velocity;
+  v.segment<3>(3) = state.base_angular_velocity;
+  v.tail<kNumJoints>() = state.joint_velocity;
+  dyn::Data data(model_, FootFrames(model_));
+  dyn::Update(model_, data, q, v);
+  std::array<Eigen::Isometry3d, kNumFeet> X_WF;
+  for (int f = 0; f < kNumFeet; ++f) X_WF[f] = data.X_WF[f];
+  d.assessment = stand_.Assess(X_WF, contact);
+  if (!d.assessment.on_one_foot) return d;
+  stand_.ResumeHold(X_WF, data.p_WCm, data.R_WB[0], state.joint_position);
+  t0_ns_ = state.stamp.stamp_ns;
+  started_ = true;
+  d.phase = StandPhase::kHold;
+  return d;
+}
+
 void WholeBodyController::Torques(const VectorY& Y, JointVector& tau) const {
   // (79): tau = S_j (M qdd + h - J_c' w), with J_c' w = sum over the feet of J_F' w_F.
   Eigen::Matrix<double, Layout::kNv, 1> gen = data_.h;

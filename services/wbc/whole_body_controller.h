@@ -80,6 +80,13 @@ struct WbcOutput {
   double solve_time_us = 0.0;  ///< dynamics update + three levels + torques [us]
 };
 
+/// The start-up decision of WholeBodyController::Resume.
+struct ResumeDecision {
+  /// kHold: resumed on one foot; kDoubleSupport: the full stand sequence (the normal start).
+  StandPhase phase = StandPhase::kDoubleSupport;
+  StartAssessment assessment;  ///< what the state said (clearance, contacts, reason)
+};
+
 class WholeBodyController {
  public:
   /// Loads the URDF of config.urdf. Throws std::runtime_error on a bad model.
@@ -89,6 +96,19 @@ class WholeBodyController {
 
   /// Back to the double-support start (the next Step captures the initial state).
   void Reset();
+
+  /// Start-up entry point (a stork-wbc may be a restart with the robot already on one foot):
+  /// decides from the first estimated state where the robot is in the stand sequence. On one foot
+  /// (StandPlanner::Assess: the swing sole lifted; with `contact`, the estimator's foot contacts in
+  /// Foot order, also the stance foot loaded and the swing foot not) the stand planner enters the
+  /// hold there (StandPlanner::ResumeHold: the swing foot held where it is, CoM, torso and swing
+  /// posture blended to the hold targets) and the clock starts at this state's stamp. Otherwise
+  /// nothing changes: the next Step starts the full sequence at double support exactly as without
+  /// Resume. Call before the first Step (or after Reset()); throws std::logic_error otherwise.
+  /// A non-finite state decides double support (Step then answers it with the safe torque).
+  /// Start-up only: allocates.
+  ResumeDecision Resume(const FloatingBaseState& state,
+                        const std::array<bool, kNumFeet>* contact = nullptr);
 
   /// One control tick.
   /// @param state  floating-base state (base twist in W, docs/conventions.md)

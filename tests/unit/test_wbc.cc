@@ -1,8 +1,10 @@
 // Unit tests of the whole-body controller core (services/wbc): properties of the hierarchical QP
 // solution, not stored numbers.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <stdexcept>
 
 #include <catch2/catch.hpp>
 
@@ -52,6 +54,35 @@ FloatingBaseState Perturbed(const FloatingBaseState& s0, std::mt19937& rng, doub
   s.base_linear_velocity = Eigen::Vector3d(n(rng), n(rng), n(rng)) * 0.05 * scale;
   s.base_angular_velocity = Eigen::Vector3d(n(rng), n(rng), n(rng)) * 0.2 * scale;
   return s;
+}
+
+/// The double-support stance with the right (swing) leg folded: the right sole lifted off the
+/// ground, the left foot flat, the state at rest.
+FloatingBaseState OneFoot(const stork::dyn::Model& model) {
+  FloatingBaseState s = Stance(model);
+  s.joint_position[5 + 2] = -0.9;  // right hip pitch
+  s.joint_position[5 + 3] = 1.3;   // right knee
+  s.joint_position[5 + 4] = -0.4;  // right ankle pitch
+  return s;
+}
+
+/// Foot frame origins and CoM of a state (forward kinematics).
+struct Kinematics {
+  std::array<Eigen::Vector3d, 2> foot;
+  Eigen::Vector3d com;
+};
+Kinematics Kinematic(const stork::dyn::Model& model, const FloatingBaseState& s) {
+  stork::dyn::Data d(model, {model.FrameIndex("left_foot"), model.FrameIndex("right_foot")});
+  Eigen::VectorXd q = model.NeutralConfiguration();
+  q.head<3>() = s.base_position;
+  const Eigen::Quaterniond o = s.base_orientation.normalized();
+  q[3] = o.w();
+  q[4] = o.x();
+  q[5] = o.y();
+  q[6] = o.z();
+  q.tail<10>() = s.joint_position;
+  stork::dyn::Update(model, d, q, Eigen::VectorXd::Zero(model.nv));
+  return {{d.X_WF[0].translation(), d.X_WF[1].translation()}, d.p_WCm};
 }
 
 void SetTime(FloatingBaseState& s, double t) {
@@ -221,4 +252,138 @@ TEST_CASE("a NaN state gives finite safe torques", "[unit][wbc]") {
   CHECK(wbc.Step(n).command.torque.allFinite());
   // Stale state: safe mode as well.
   CHECK(wbc.Step(Stance(wbc.model()), nullptr, true).safe_mode);
+}
+
+// ---- Resume (a restarted stork-wbc): where the stand sequence begins -----------------------------
+
+using stork::wbc::StandPhase;
+
+TEST_CASE("resume on one foot: the hold at once, the swing foot held where it is, the CoM and torso "
+          "blending from where they are to the hold targets, bounded torques", "[unit][wbc][resume]") {
+  const stork::wbc::WbcConfig cfg = Config();
+  WholeBodyController wbc(cfg);
+  const FloatingBaseState s0 = OneFoot(wbc.model());
+  const Kinematics k0 = Kinematic(wbc.model(), s0);
+  const std::array<bool, 2> contact{{true, false}};  // left (stance) loaded, right free
+  FloatingBaseState s = s0;
+  const double t0 = 812.25;  // a restart: the stamps do not start at 0
+  SetTime(s, t0);
+  const stork::wbc::ResumeDecision d = wbc.Resume(s, &contact);
+  INFO(d.assessment.reason);
+  REQUIRE(d.phase == StandPhase::kHold);
+  CHECK(d.assessment.on_one_foot);
+  CHECK(d.assessment.swing_clearance >= cfg.stand.resume_min_clearance);
+  CHECK(wbc.stand().resumed());
+  // The robot as it is: the targets start at the state and end at the hold's.
+  const double T = cfg.stand.resume_blend_time;
+  for (const double t : {0.0, 0.25 * T, 0.5 * T, T, T + 0.5}) {
+    SetTime(s, t0 + t);
+    const auto& out = wbc.Step(s);
+    INFO("t = " << t);
+    REQUIRE(out.phase == StandPhase::kHold);
+    REQUIRE_FALSE(out.safe_mode);
+    CHECK(out.level_status[0] == stork::qp::Status::kOptimal);
+    CHECK((out.swing_target - k0.foot[1]).norm() < 1e-12);  // held where it is
+    if (t == 0.0) {
+      CHECK((out.com_target - k0.com).norm() < 1e-12);
+      CHECK(out.torso_error.norm() < 1e-9);
+    }
+    if (t >= T) CHECK((out.com_target - wbc.stand().com_hold()).norm() < 1e-12);
+    if (t > 0.0 && t < T) {
+      // Strictly between the two (the quintic blend is monotonic).
+      const double a = (out.com_target - k0.com).norm(), b = (out.com_target - wbc.stand().com_hold()).norm();
+      CHECK(a > 0.0);
+      CHECK(b > 0.0);
+      CHECK(a + b == Approx((wbc.stand().com_hold() - k0.com).norm()).epsilon(1e-9));
+    }
+  }
+  // Random states around the resumed pose over the blend: the hold throughout, never the safe
+  // torque, torques within the URDF limits.
+  std::mt19937 rng(2026);
+  int solved = 0;
+  for (int i = 0; i < 150; ++i) {
+    FloatingBaseState p = Perturbed(s0, rng, 0.5);
+    SetTime(p, t0 + T * (i / 100.0));
+    const auto& out = wbc.Step(p);
+    REQUIRE(out.phase == StandPhase::kHold);
+    REQUIRE(out.command.torque.allFinite());
+    for (int j = 0; j < 10; ++j) CHECK(std::abs(out.command.torque[j]) <= wbc.torque_limits()[j]);
+    if (!out.safe_mode) ++solved;
+  }
+  CHECK(solved == 150);
+}
+
+TEST_CASE("resume with both soles down: the full sequence, bit for bit the normal start",
+          "[unit][wbc][resume]") {
+  const stork::wbc::WbcConfig cfg = Config();
+  WholeBodyController plain(cfg), resumed(cfg), unknown(cfg);
+  const FloatingBaseState s0 = Stance(plain.model());
+  const std::array<bool, 2> both{{true, true}};
+  const auto d = resumed.Resume(s0, &both);
+  INFO(d.assessment.reason);
+  CHECK(d.phase == StandPhase::kDoubleSupport);
+  CHECK_FALSE(d.assessment.on_one_foot);
+  CHECK(std::abs(d.assessment.swing_clearance) < 0.005);  // both soles on the ground
+  CHECK(unknown.Resume(s0, nullptr).phase == StandPhase::kDoubleSupport);
+  CHECK_FALSE(resumed.stand().resumed());
+  std::mt19937 rng(99);
+  std::vector<StandPhase> phases;
+  const double end = plain.stand().hold_start_time() + 0.3;
+  for (double t = 0.0; t < end; t += 0.007) {
+    FloatingBaseState p = Perturbed(s0, rng, 0.3);
+    SetTime(p, t);
+    const auto& a = plain.Step(p);
+    const auto& b = resumed.Step(p);
+    const auto& c = unknown.Step(p);
+    REQUIRE(a.phase == b.phase);
+    // Bit for bit: == on every torque, not a tolerance.
+    for (int j = 0; j < 10; ++j) {
+      REQUIRE(a.command.torque[j] == b.command.torque[j]);
+      REQUIRE(a.command.torque[j] == c.command.torque[j]);
+    }
+    if (phases.empty() || phases.back() != a.phase) phases.push_back(a.phase);
+  }
+  const std::vector<StandPhase> sequence{StandPhase::kDoubleSupport, StandPhase::kShift,
+                                         StandPhase::kLift, StandPhase::kHold};
+  CHECK(phases == sequence);
+}
+
+TEST_CASE("resume decides on one foot only when kinematics and contacts agree", "[unit][wbc][resume]") {
+  WholeBodyController wbc(Config());
+  const FloatingBaseState s = OneFoot(wbc.model());
+  const auto decide = [&](const std::array<bool, 2>* contact) {
+    wbc.Reset();
+    return wbc.Resume(s, contact);
+  };
+  const std::array<bool, 2> swing_loaded{{true, true}}, stance_free{{false, false}},
+      wrong_foot{{false, true}};
+  CHECK(decide(nullptr).phase == StandPhase::kHold);  // contacts unknown: kinematics decide
+  CHECK(decide(&swing_loaded).phase == StandPhase::kDoubleSupport);
+  CHECK(decide(&stance_free).phase == StandPhase::kDoubleSupport);
+  CHECK(decide(&wrong_foot).phase == StandPhase::kDoubleSupport);
+  // The configured stance foot lifted instead (the robot on its other foot): not the hold.
+  stork::wbc::WbcConfig right = Config();
+  right.stand.stance = stork::Foot::kRight;
+  WholeBodyController other(right);
+  const auto d = other.Resume(s, nullptr);
+  CHECK(d.phase == StandPhase::kDoubleSupport);
+  CHECK(d.assessment.swing_clearance < 0.0);
+  // A lift below the threshold is double support.
+  stork::wbc::WbcConfig high = Config();
+  const double clearance = decide(nullptr).assessment.swing_clearance;
+  CHECK(clearance > 0.02);
+  high.stand.resume_min_clearance = clearance + 0.005;
+  WholeBodyController strict(high);
+  CHECK(strict.Resume(s, nullptr).phase == StandPhase::kDoubleSupport);
+  // A non-finite state: no decision (double support); Step answers it with the safe torque.
+  FloatingBaseState bad = s;
+  bad.joint_position[2] = std::numeric_limits<double>::quiet_NaN();
+  wbc.Reset();
+  CHECK(wbc.Resume(bad, nullptr).phase == StandPhase::kDoubleSupport);
+  CHECK(wbc.Step(bad).safe_mode);
+  // Only before the first Step (or after Reset).
+  CHECK_FALSE(wbc.Step(s).safe_mode);
+  CHECK_THROWS_AS(wbc.Resume(s, nullptr), std::logic_error);
+  wbc.Reset();
+  CHECK(wbc.Resume(s, nullptr).phase == StandPhase::kHold);
 }
