@@ -27,11 +27,14 @@ struct ParticipantOptions {
   /// DDS-Security identity when STORK_SECURE=1 (security.h); empty: $STORK_SECURITY_IDENTITY,
   /// else the executable's file name.
   std::string process_name;
+  /// kIsolated: the `_udp` profiles for the participant and every Reader/Writer made from it
+  /// (UDPv4 only, no data-sharing; qos.h).
+  Memory memory = Memory::kShared;
 };
 
 class Participant {
  public:
-  /// Loads the QoS file, creates the participant from ParticipantProfile(mode) (with the
+  /// Loads the QoS file, creates the participant from ParticipantProfile(mode, memory) (with the
   /// DDS-Security properties when STORK_SECURE=1 and the $STORK_DDS_TRANSPORT override, see
   /// security.h), a publisher and a subscriber. Throws std::runtime_error on failure.
   explicit Participant(const ParticipantOptions& options);
@@ -40,6 +43,7 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   Mode mode() const { return mode_; }
+  Memory memory() const { return memory_; }
   int domain_id() const { return domain_id_; }
   /// True if the participant runs with DDS-Security (authentication, access control, encryption).
   bool secure() const { return secure_; }
@@ -59,6 +63,7 @@ class Participant {
 
  private:
   Mode mode_;
+  Memory memory_ = Memory::kShared;
   int domain_id_ = 0;
   bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;

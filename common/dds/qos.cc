@@ -32,8 +32,14 @@ Mode ParseMode(const std::string& text) {
 
 const char* ModeName(Mode mode) { return mode == Mode::kLockstep ? "lockstep" : "realtime"; }
 
-std::string ParticipantProfile(Mode mode) {
-  return std::string("stork_participant_") + ModeName(mode);
+namespace {
+
+const char* Suffix(Memory memory) { return memory == Memory::kIsolated ? "_udp" : ""; }
+
+}  // namespace
+
+std::string ParticipantProfile(Mode mode, Memory memory) {
+  return std::string("stork_participant_") + ModeName(mode) + Suffix(memory);
 }
 
 namespace {
@@ -49,17 +55,23 @@ std::string Profile(Mode mode, Flow flow, const char* endpoint) {
 
 }  // namespace
 
-std::string WriterProfile(Mode mode, Flow flow) { return Profile(mode, flow, "writer"); }
+std::string WriterProfile(Mode mode, Flow flow, Memory memory) {
+  return Profile(mode, flow, "writer") + Suffix(memory);
+}
 
-std::string ReaderProfile(Mode mode, Flow flow) { return Profile(mode, flow, "reader"); }
+std::string ReaderProfile(Mode mode, Flow flow, Memory memory) {
+  return Profile(mode, flow, "reader") + Suffix(memory);
+}
 
 std::vector<std::string> AllProfileNames() {
   std::set<std::string> names;
   for (Mode m : {Mode::kLockstep, Mode::kRealtime}) {
-    names.insert(ParticipantProfile(m));
-    for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
-      names.insert(WriterProfile(m, f));
-      names.insert(ReaderProfile(m, f));
+    for (Memory s : {Memory::kShared, Memory::kIsolated}) {
+      names.insert(ParticipantProfile(m, s));
+      for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
+        names.insert(WriterProfile(m, f, s));
+        names.insert(ReaderProfile(m, f, s));
+      }
     }
   }
   return {names.begin(), names.end()};

@@ -38,7 +38,7 @@ template <typename Msg>
 class Reader : private DataHook {
  public:
   /// Creates the reader on `topic` from `profile` (default: ReaderProfile(participant mode, the
-  /// message's flow)); `delivery` (default: DefaultDeliveryThread()) is applied to the thread Fast
+  /// message's flow, participant memory)); `delivery` (default: DefaultDeliveryThread()) is applied to the thread Fast
   /// DDS creates with a data-sharing reader (delivery_thread.h). Create readers in one thread at a
   /// time (the new thread is found as the one that appeared during creation). Throws
   /// std::runtime_error if the profile is unknown or creation fails.
@@ -52,7 +52,7 @@ class Reader : private DataHook {
                 wake_ == ReaderWake::kNewestHandOff ? this : nullptr) {
     namespace fdds = eprosima::fastdds::dds;
     const std::string name =
-        profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow));
+        profile.value_or(ReaderProfile(participant.mode(), MsgTraits<Msg>::kFlow, participant.memory()));
     fdds::Topic* dds_topic = participant.GetTopic<Msg>(topic);
     const std::vector<int> threads_before = ProcessThreadIds();
     reader_ = subscriber_->create_datareader_with_profile(dds_topic, name, &events_, events_.Mask());
@@ -131,9 +131,10 @@ class Reader : private DataHook {
     return newest_only ? ReaderWake::kNewestHandOff : ReaderWake::kCondition;
   }
 
-  bool TakeFromDds(Msg& out) {
+  bool TakeFromDds(Msg& out) { return TakeFromDds(reader_, out); }
+  bool TakeFromDds(eprosima::fastdds::dds::DataReader* reader, Msg& out) {
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&scratch_, &info) ==
+    while (reader->take_next_sample(&scratch_, &info) ==
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) {
         out = scratch_;
@@ -144,10 +145,13 @@ class Reader : private DataHook {
   }
 
   /// Fast DDS's delivery thread (DataHook): newest sample into the mailbox. The reading thread
-  /// only ever locks mailbox_mutex_, never the DDS reader, so the lock order cannot invert.
-  void OnData(eprosima::fastdds::dds::DataReader*) override {
+  /// only ever locks mailbox_mutex_, never the DDS reader, so the lock order cannot invert. Takes
+  /// from the reader Fast DDS passes, not reader_: a sample can arrive while
+  /// create_datareader_with_profile is still running (reader_ still null; seen with a transport
+  /// reader that matched an already-publishing writer: a segfault in take_next_sample).
+  void OnData(eprosima::fastdds::dds::DataReader* reader) override {
     std::lock_guard<std::mutex> lock(mailbox_mutex_);
-    while (TakeFromDds(mailbox_)) mailbox_full_ = true;
+    while (TakeFromDds(reader, mailbox_)) mailbox_full_ = true;
   }
 
   eprosima::fastdds::dds::Subscriber* subscriber_;

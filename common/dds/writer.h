@@ -23,12 +23,12 @@ template <typename Msg>
 class Writer {
  public:
   /// Creates the writer on `topic` from `profile` (default: WriterProfile(participant mode, the
-  /// message's flow)). Throws std::runtime_error if the profile is unknown or creation fails.
+  /// message's flow, participant memory)). Throws std::runtime_error if the profile is unknown or creation fails.
   explicit Writer(Participant& participant, const std::string& topic = MsgTraits<Msg>::kTopic,
                   std::optional<std::string> profile = std::nullopt)
       : publisher_(participant.publisher()), events_(topic + " writer") {
     const std::string name =
-        profile.value_or(WriterProfile(participant.mode(), MsgTraits<Msg>::kFlow));
+        profile.value_or(WriterProfile(participant.mode(), MsgTraits<Msg>::kFlow, participant.memory()));
     writer_ = publisher_->create_datawriter_with_profile(participant.GetTopic<Msg>(topic), name,
                                                          &events_, WriterEvents::Mask());
     if (writer_ == nullptr) {

@@ -120,7 +120,7 @@ AfterRestart Run(bool resume) {
 }  // namespace
 
 TEST_CASE("wbc resume: a restarted WBC resumes the one-foot hold after the simulator's PD hold and keeps the "
-          "robot on one foot; the old double-support start puts the swing foot down",
+          "robot on one foot, where the old double-support start puts the swing foot down",
           "[integration][wbc][resume]") {
   const AfterRestart resumed = Run(true);
   INFO("resume: " << resumed.decision.assessment.reason << ", swing clearance at the restart "

@@ -3,7 +3,9 @@
 // where permitted, the supervisor), in its own DDS domain and run folder, lets the robot reach the
 // one-foot stance, injects the fault, and reads the processes' logs and exit summaries:
 //   - SIGKILL of stork-wbc: the simulator's safe mode (PD hold) begins at most 20 ticks after the
-//     last command and is reported; the supervisor restarts the WBC (logged) and commands resume;
+//     last command and is reported; the supervisor restarts the WBC (logged), which resumes the
+//     one-foot hold (WholeBodyController::Resume), and the recorded GroundTruth shows the robot
+//     still on one foot 5 s later; the simulator survives the kill;
 //   - SIGKILL of stork-planner: stork-wbc takes the wbc-only reference at most 20 ticks after the
 //     newest plan, the robot stays up, and the restarted planner's plans are used again;
 //   - SIGKILL of stork-estimator: stork-wbc writes no command on stale state (it reports the
@@ -165,14 +167,46 @@ std::set<std::string> DataSharingSegments() {
 
 }  // namespace
 
-// [!mayfail]: in about one run of three the simulator itself dies a moment after the kill, in a
-// Fast DDS thread: boost::interprocess "Interprocess mutex timeout when locking. Possible
-// deadlock: owner died without unlocking?" (the killed WBC held a shared-memory mutex of its
-// JointCommand writer). Reported in docs/realtime.md for the DDS owner; the case still runs and
-// prints its result, but cannot block CI until that is fixed.
+namespace {
+
+/// One column of a `stork-bag export` CSV as numbers (true/false as 1/0); empty if absent.
+std::vector<double> CsvColumn(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<double> out;
+  if (!std::getline(in, line)) return out;
+  int col = -1, k = 0;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ','); ++k) {
+    if (h == name) col = k;
+  }
+  if (col < 0) return out;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string cell;
+    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {
+    }
+    if (cell == "true") out.push_back(1.0);
+    else if (cell == "false") out.push_back(0.0);
+    else out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return out;
+}
+
+}  // namespace
+
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
-          "the WBC and commands resume", "[system][faults][!mayfail]") {
-  UpRun run("wbc", stork::test::TestDomainId(0), 16.0);
+          "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",
+          "[system][faults]") {
+  const int domain = stork::test::TestDomainId(0);
+  // The simulator's GroundTruth, recorded from before `up` (stork-bag, that topic only): the
+  // robot's state after the restart is read from it, not from the controller's own view.
+  const std::string gt_prefix = stork::test::TestLogDir() + "/faults_wbc_ground_truth";
+  const std::string bag = gt_prefix + ".mcap";
+  std::remove(bag.c_str());
+  stork::test::ChildProcess recorder(STORK_BAG_EXE, {"record", "-o", bag, "--topics", "stork/ground_truth"},
+                                     {{"STORK_DOMAIN_ID", std::to_string(domain)}}, gt_prefix + "_bag");
+  UpRun run("wbc", domain, 16.0);
   ReachOneFoot(run, 1500ms);
   const std::size_t sim_log_before = run.Log("stork-sim").size();
   const pid_t wbc = run.Pid("stork-wbc");
@@ -181,23 +215,75 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   const bool restarted = run.WaitFor("supervisor", "stork-wbc (pid " + std::to_string(wbc) + ") is gone", 10s);
   const std::string summary = run.WaitSimSummary(60s);
   run.Down();
+  const int bag_rc = recorder.Stop();
   INFO(run.AllLogs());
+  INFO("recorder: " << recorder.Stdout() << recorder.Stderr().substr(0, 2000));
   REQUIRE(!summary.empty());
   CHECK(restarted);
   const std::string after = summary.substr(sim_log_before);
+  // The simulator lived through it (it prints its exit code 0; a Fast DDS exception in one of its
+  // threads would end it with "terminate called ...", docs/realtime.md).
+  CHECK(summary.find("  exit                  0") != std::string::npos);
+  CHECK(summary.find("terminate called") == std::string::npos);
   // The safe mode began after the kill, at most 20 ticks after the last applied command.
   const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
   REQUIRE(lag);
   CHECK(*lag <= 20);
   CHECK(after.find("PD hold") != std::string::npos);
-  // The restarted WBC's commands were applied again.
-  CHECK(after.find("safe mode ended at tick") != std::string::npos);
-  CHECK(run.Log("stork-wbc").find("restarted by the supervisor") != std::string::npos);
+  // The restarted WBC's commands were applied again, and it resumed in the hold.
+  const auto resumed_tick = Number(after, R"(safe mode ended at tick (\d+))");
+  REQUIRE(resumed_tick);
+  const std::string wbc_log = run.Log("stork-wbc");
+  const std::size_t restart_at = wbc_log.find("restarted by the supervisor");
+  REQUIRE(restart_at != std::string::npos);
+  CHECK(wbc_log.find("start in the one-foot hold (resumed)", restart_at) != std::string::npos);
+  CHECK(wbc_log.find("phase double_support -> shift_com", restart_at) == std::string::npos);
   const auto detected = Number(summary, R"(detected at most (\d+) ticks)");
   REQUIRE(detected);
   CHECK(*detected <= 20);
-  std::printf("wbc kill: safe mode %g ticks after the last command; %s\n", *lag,
-              SimAlive(summary) ? "robot up at the end" : "robot fell after the restart");
+
+  // GroundTruth after the restart: every tick from the resumed command to the end of the run the
+  // swing (right, wbc.yaml's stance is left) sole carries no load and its foot frame (0.05 m above
+  // the sole) stays above 0.07 m, the torso stays upright; and the run goes on >= 5 s after it.
+  REQUIRE(bag_rc == 0);
+  const std::string csv_dir = gt_prefix + "_csv";
+  fs::remove_all(csv_dir);
+  const std::string export_cmd = Quote(STORK_BAG_EXE) + " export " + Quote(bag) + " -o " + Quote(csv_dir) +
+                                 " > " + Quote(gt_prefix + "_export.out") + " 2>&1";
+  REQUIRE(std::system(export_cmd.c_str()) == 0);
+  const std::string csv = csv_dir + "/stork_ground_truth.csv";
+  INFO("csv " << csv);
+  const std::vector<double> tick = CsvColumn(csv, "header.tick");
+  const std::vector<double> swing_z = CsvColumn(csv, "foot_position[1].z");
+  const std::vector<double> swing_force = CsvColumn(csv, "foot_normal_force[1]");
+  const std::vector<double> tilt = CsvColumn(csv, "torso_tilt");
+  REQUIRE(!tick.empty());
+  REQUIRE(swing_z.size() == tick.size());
+  REQUIRE(swing_force.size() == tick.size());
+  REQUIRE(tilt.size() == tick.size());
+  std::size_t n = 0;
+  double min_z = 1e9, max_force = 0.0, max_tilt = 0.0, last_tick = 0.0;
+  for (std::size_t i = 0; i < tick.size(); ++i) {
+    if (tick[i] < *resumed_tick) continue;
+    ++n;
+    min_z = std::min(min_z, swing_z[i]);
+    max_force = std::max(max_force, swing_force[i]);
+    max_tilt = std::max(max_tilt, tilt[i]);
+    last_tick = std::max(last_tick, tick[i]);
+  }
+  INFO("after the resume at tick " << *resumed_tick << ": " << n << " samples to tick " << last_tick
+                                   << "; swing foot z >= " << min_z << " m, swing normal force <= "
+                                   << max_force << " N, torso tilt <= " << max_tilt << " rad");
+  CHECK(last_tick - *resumed_tick >= 5000.0);
+  CHECK(static_cast<double>(n) >= 0.9 * (last_tick - *resumed_tick));  // recorded throughout
+  CHECK(min_z > 0.07);
+  CHECK(max_force < 20.0);
+  CHECK(max_tilt < 0.5);
+  CHECK(SimAlive(summary));
+  std::printf("wbc kill: safe mode %g ticks after the last command; resumed at tick %g in the hold; "
+              "%.1f s later swing foot z >= %.3f m, swing load <= %.1f N, torso tilt <= %.3f rad; %s\n",
+              *lag, *resumed_tick, 1e-3 * (last_tick - *resumed_tick), min_z, max_force, max_tilt,
+              SimAlive(summary) ? "robot up at the end" : "robot down at the end");
 }
 
 TEST_CASE("SIGKILL of stork-planner: stork-wbc takes the wbc-only reference within 20 ticks, the "

@@ -19,6 +19,7 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
 #include "dds/clock.h"
 #include "dds/conversions.h"
@@ -100,6 +101,53 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
                 r) == ReturnCode_t::RETCODE_OK);
     CHECK(r.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
     CHECK(r.history().kind == fdds::KEEP_ALL_HISTORY_QOS);
+  }
+  SECTION("isolated profiles: each shared one again with UDPv4 only and no data-sharing") {
+    using stork::dds::Flow;
+    using stork::dds::Memory;
+    using stork::dds::Mode;
+    for (const Mode m : {Mode::kLockstep, Mode::kRealtime}) {
+      fdds::DomainParticipantQos pq;
+      REQUIRE(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+                  stork::dds::ParticipantProfile(m, Memory::kIsolated), pq) == ReturnCode_t::RETCODE_OK);
+      CHECK_FALSE(pq.transport().use_builtin_transports);
+      REQUIRE(pq.transport().user_transports.size() == 1);
+      CHECK(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
+                pq.transport().user_transports.front()) != nullptr);
+      fdds::DomainParticipantQos shared;
+      REQUIRE(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
+                  stork::dds::ParticipantProfile(m), shared) == ReturnCode_t::RETCODE_OK);
+      CHECK(shared.transport().use_builtin_transports);
+      CHECK(pq.wire_protocol().builtin.discovery_config.leaseDuration ==
+            shared.wire_protocol().builtin.discovery_config.leaseDuration);
+      for (const Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
+        INFO(stork::dds::WriterProfile(m, f, Memory::kIsolated));
+        fdds::DataWriterQos w, ws;
+        REQUIRE(p.publisher()->get_datawriter_qos_from_profile(
+                    stork::dds::WriterProfile(m, f, Memory::kIsolated), w) == ReturnCode_t::RETCODE_OK);
+        REQUIRE(p.publisher()->get_datawriter_qos_from_profile(stork::dds::WriterProfile(m, f), ws) ==
+                ReturnCode_t::RETCODE_OK);
+        CHECK(w.data_sharing().kind() == fdds::OFF);
+        CHECK(ws.data_sharing().kind() == fdds::AUTO);
+        // Otherwise the same QoS.
+        CHECK(w.reliability().kind == ws.reliability().kind);
+        CHECK(w.history().kind == ws.history().kind);
+        CHECK(w.history().depth == ws.history().depth);
+        CHECK(w.durability().kind == ws.durability().kind);
+        CHECK(w.publish_mode().kind == ws.publish_mode().kind);
+        CHECK(w.deadline().period == ws.deadline().period);
+        CHECK(w.liveliness().lease_duration == ws.liveliness().lease_duration);
+        fdds::DataReaderQos r, rs;
+        REQUIRE(p.subscriber()->get_datareader_qos_from_profile(
+                    stork::dds::ReaderProfile(m, f, Memory::kIsolated), r) == ReturnCode_t::RETCODE_OK);
+        REQUIRE(p.subscriber()->get_datareader_qos_from_profile(stork::dds::ReaderProfile(m, f), rs) ==
+                ReturnCode_t::RETCODE_OK);
+        CHECK(r.data_sharing().kind() == fdds::OFF);
+        CHECK(r.reliability().kind == rs.reliability().kind);
+        CHECK(r.history().depth == rs.history().depth);
+        CHECK(r.durability().kind == rs.durability().kind);
+      }
+    }
   }
   SECTION("an unknown profile name is refused") {
     CHECK_THROWS(stork::dds::Writer<stork::msg::SensorData>(p, "stork/test_unknown",

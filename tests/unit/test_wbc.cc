@@ -258,7 +258,7 @@ TEST_CASE("a NaN state gives finite safe torques", "[unit][wbc]") {
 
 using stork::wbc::StandPhase;
 
-TEST_CASE("resume on one foot: the hold at once, the swing foot held where it is, the CoM and torso "
+TEST_CASE("wbc resume on one foot: the hold at once, the swing foot held where it is, the CoM and torso "
           "blending from where they are to the hold targets, bounded torques", "[unit][wbc][resume]") {
   const stork::wbc::WbcConfig cfg = Config();
   WholeBodyController wbc(cfg);
@@ -313,7 +313,7 @@ TEST_CASE("resume on one foot: the hold at once, the swing foot held where it is
   CHECK(solved == 150);
 }
 
-TEST_CASE("resume with both soles down: the full sequence, bit for bit the normal start",
+TEST_CASE("wbc resume with both soles down: the full sequence, bit for bit the normal start",
           "[unit][wbc][resume]") {
   const stork::wbc::WbcConfig cfg = Config();
   WholeBodyController plain(cfg), resumed(cfg), unknown(cfg);
@@ -348,7 +348,7 @@ TEST_CASE("resume with both soles down: the full sequence, bit for bit the norma
   CHECK(phases == sequence);
 }
 
-TEST_CASE("resume decides on one foot only when kinematics and contacts agree", "[unit][wbc][resume]") {
+TEST_CASE("wbc resume decides on one foot only when kinematics and contacts agree", "[unit][wbc][resume]") {
   WholeBodyController wbc(Config());
   const FloatingBaseState s = OneFoot(wbc.model());
   const auto decide = [&](const std::array<bool, 2>* contact) {
