@@ -3,6 +3,7 @@ target_include_directories(stork_types INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(stork_types INTERFACE Eigen3::Eigen)
 
 add_subdirectory(log)
+add_subdirectory(rt)
 add_subdirectory(config)
 add_subdirectory(model)
 add_subdirectory(dynamics)

@@ -39,7 +39,7 @@ if(TARGET stork_sim_core)
   target_compile_definitions(stork-sim PRIVATE
     STORK_SOURCE_DIR="${STORK_SOURCE_DIR}" STORK_URDF="${STORK_URDF}")
   target_link_libraries(stork-sim PRIVATE
-    stork_sim_conversions stork_sim_core stork_dds stork_config stork_log CLI11::CLI11
+    stork_sim_conversions stork_sim_core stork_dds stork_config stork_log stork_rt CLI11::CLI11
     stork_warnings)
 endif()
 # ---- end stork-sim process ------------------------------------------------------------------

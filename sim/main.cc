@@ -31,6 +31,7 @@
 #include "dds/writer.h"
 #include "log/cli.h"
 #include "log/log.h"
+#include "rt/realtime.h"
 #include "sim/sim_conversions.h"
 #include "sim/simulator.h"
 
@@ -724,6 +725,7 @@ int DoMain(int argc, char** argv) {
   }
 
   stork::log::Init("stork-sim", log_level, log_file);
+  stork::rt::PrepareRealtimeProcess();  // SCHED_FIFO (deploy/stork up): memory locked
   stork::sim::SimConfig config;
   try {
     if (!runtime_path.empty()) LoadRuntimeConfig(runtime_path, rt);

@@ -43,5 +43,5 @@ target_link_libraries(stork_bag_core PUBLIC stork_mcap PRIVATE stork_warnings)
 # stork-bag: the DDS shell (raw type, recorder, player) and the command line.
 add_executable(stork-bag main.cc recorder.cc player.cc raw_type.cc)
 target_link_libraries(stork-bag PRIVATE
-  stork_bag_core stork_mcap stork_dds stork_log fastrtps fastcdr CLI11::CLI11 Threads::Threads
+  stork_bag_core stork_mcap stork_dds stork_log stork_rt fastrtps fastcdr CLI11::CLI11 Threads::Threads
   stork_warnings)

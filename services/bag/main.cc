@@ -18,6 +18,7 @@
 #include "bag_tools.h"
 #include "log/cli.h"
 #include "log/log.h"
+#include "rt/realtime.h"
 #include "mcap_recover.h"
 #include "player.h"
 #include "recorder.h"
@@ -130,6 +131,7 @@ int DoMain(int argc, char** argv) {
     return 2;
   }
   stork::log::Init("stork-bag", log_level);
+  stork::rt::PrepareRealtimeProcess();  // SCHED_FIFO (deploy/stork up --record): memory locked
 
   try {
     if (*record) {

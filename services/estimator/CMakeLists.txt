@@ -15,4 +15,4 @@ add_executable(stork-estimator main.cc)
 target_compile_definitions(stork-estimator PRIVATE
   STORK_DEFAULT_ESTIMATOR_CONFIG="${STORK_SOURCE_DIR}/deploy/config/estimator.yaml")
 target_link_libraries(stork-estimator PRIVATE
-  stork_estimator_conversions stork_estimator_core stork_dds stork_log stork_config CLI11::CLI11 stork_warnings)
+  stork_estimator_conversions stork_estimator_core stork_dds stork_log stork_rt stork_config CLI11::CLI11 stork_warnings)

@@ -27,6 +27,7 @@
 #include "estimator_config.h"
 #include "estimator_conversions.h"
 #include "log/log.h"
+#include "rt/realtime.h"
 #include "model/model.h"
 
 namespace {
@@ -268,6 +269,7 @@ int DoMain(int argc, char** argv) {
   std::unique_ptr<EstimatorProcess> process;
   try {
     stork::log::Init("stork-estimator", log_level, log_file);
+    stork::rt::PrepareRealtimeProcess();  // SCHED_FIFO (deploy/stork up): memory locked
     if (config_path.empty()) config_path = DefaultConfigPath();
     const est::EstimatorFileConfig config = est::LoadEstimatorConfig(config_path);
     spdlog::info("config {}", config_path);

@@ -20,4 +20,4 @@ add_executable(stork-planner main.cc planner_conversions.cc)
 target_compile_definitions(stork-planner PRIVATE
   STORK_DEFAULT_PLANNER_CONFIG="${STORK_SOURCE_DIR}/deploy/config/planner.yaml")
 target_link_libraries(stork-planner PRIVATE
-  stork_planner stork_dds stork_log stork_config CLI11::CLI11 stork_warnings)
+  stork_planner stork_dds stork_log stork_rt stork_config CLI11::CLI11 stork_warnings)

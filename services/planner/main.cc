@@ -20,6 +20,7 @@
 #include "dds/reader.h"
 #include "dds/writer.h"
 #include "log/log.h"
+#include "rt/realtime.h"
 #include "planner_config.h"
 #include "planner_conversions.h"
 #include "stand_reference.h"
@@ -134,6 +135,7 @@ int DoMain(int argc, char** argv) {
   }
 
   stork::log::Init("stork-planner", log_level, log_file);
+  stork::rt::PrepareRealtimeProcess();  // SCHED_FIFO (deploy/stork up): memory locked
   signal(SIGINT, OnSignal);
   signal(SIGTERM, OnSignal);
   // A bad config or URDF refuses the start (exit 2); a failure while running is exit 1.

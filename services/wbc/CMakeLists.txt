@@ -22,6 +22,6 @@ add_executable(stork-wbc main.cc)
 target_compile_definitions(stork-wbc PRIVATE
   STORK_DEFAULT_WBC_CONFIG="${STORK_SOURCE_DIR}/deploy/config/wbc.yaml")
 target_link_libraries(stork-wbc PRIVATE
-  stork_wbc_conversions stork_wbc_core stork_dds stork_log stork_config CLI11::CLI11
+  stork_wbc_conversions stork_wbc_core stork_dds stork_log stork_rt stork_config CLI11::CLI11
   stork_warnings)
 # ---- end stork-wbc ----------------------------------------------------------------------------

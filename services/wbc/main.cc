@@ -37,6 +37,7 @@
 #include "swing_plan_sampling.h"
 #include "log/cli.h"
 #include "log/log.h"
+#include "rt/realtime.h"
 #include "wbc_config.h"
 #include "wbc_conversions.h"
 #include "whole_body_controller.h"
@@ -373,6 +374,7 @@ int DoMain(int argc, char** argv) {
   if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
 
   stork::log::Init("stork-wbc", log_level, log_file);
+  stork::rt::PrepareRealtimeProcess();  // SCHED_FIFO (deploy/stork up): memory locked
   wbc::WbcConfig config;
   try {
     if (config_path.empty()) config_path = DefaultConfigPath();
