@@ -15,9 +15,10 @@ namespace {
 /// (and, after mlockall, locked) before the control loop needs them.
 __attribute__((noinline)) void PrefaultStack(std::size_t bytes) {
   constexpr std::size_t kChunk = 16 * 1024;
-  volatile unsigned char buf[kChunk];
-  for (std::size_t i = 0; i < kChunk; i += 4096) buf[i] = 0;
-  buf[kChunk - 1] = 0;
+  unsigned char buf[kChunk];
+  volatile unsigned char* page = buf;  // volatile stores: not optimised away
+  for (std::size_t i = 0; i < kChunk; i += 4096) page[i] = 0;
+  page[kChunk - 1] = 0;
   if (bytes > kChunk) PrefaultStack(bytes - kChunk);
 }
 
