@@ -12,10 +12,11 @@
 //    QP solve and the rollout, i.e. everything TpmpcPlanner::Plan() does (wall time). The thread's
 //    CPU time of the whole Step() (with the forward kinematics) is reported beside it. Like a
 //    real-time controller thread the replay runs under SCHED_FIFO with its memory locked when
-//    permitted (--no-realtime to not try); on 2 shared cores the tail is otherwise other
-//    processes' time.
+//    permitted (--no-realtime to not try), optionally pinned to CPU --cpu (default -1: not
+//    pinned); on 2 shared cores the tail is otherwise other processes' time and, on the
+//    development VM, the hypervisor's (a vCPU stalled for 1-7 ms; docs/realtime.md).
 //
-//   bench_planner [--json FILE] [--config-dir DIR] [--repeat N] [--no-realtime]
+//   bench_planner [--json FILE] [--config-dir DIR] [--repeat N] [--no-realtime] [--cpu N]
 //                 [--slow N] [--front-mass KG] [--side-mass KG] [--hit-time S] [--duration S]
 
 #include <algorithm>
@@ -53,6 +54,7 @@ int main(int argc, char** argv) {
   int repeat = 3, slow = 0;
   double front_mass = 4.5, side_mass = 1.0, hit_time = 4.0, duration = 7.0;
   bool no_realtime = false;
+  int cpu = stork::bench::kBenchCpu;
   app.add_option("--json", json_path, "write the figures to this file (one flat JSON object)");
   app.add_option("--config-dir", config_dir, "folder of sim/estimator/planner/wbc.yaml")
       ->capture_default_str();
@@ -69,6 +71,8 @@ int main(int argc, char** argv) {
   app.add_option("--slow", slow, "print this many slowest solves")
       ->check(CLI::Range(0, 1000))->capture_default_str();
   app.add_flag("--no-realtime", no_realtime, "do not try SCHED_FIFO");
+  app.add_option("--cpu", cpu, "with SCHED_FIFO: pin the replays to this CPU, -1 = not pinned")
+      ->check(CLI::Range(-1, 1023))->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Scenario> scenarios;
@@ -86,7 +90,7 @@ int main(int argc, char** argv) {
     mismatches += stork::bench::ReportAgainstLoop(sc);
   }
 
-  const bool realtime = !no_realtime && EnterRealtime();
+  const bool realtime = !no_realtime && EnterRealtime(cpu);
   std::vector<double> solve_us, step_cpu_us, impact_us;
   struct Slow {
     double us;
@@ -150,7 +154,9 @@ int main(int argc, char** argv) {
   std::printf("solve time [us]: p50 %.2f  p99 %.2f  max %.2f  mean %.2f over %zu hold ticks "
               "(%d replays, %s); contact to +1 s: p50 %.2f  max %.2f over %zu\n",
               p50, p99, max, mean, solve_us.size(), repeat,
-              realtime ? "SCHED_FIFO" : "normal scheduling", Percentile(impact_us, 0.5),
+              realtime ? (cpu >= 0 ? ("SCHED_FIFO, CPU " + std::to_string(cpu)).c_str() : "SCHED_FIFO")
+                       : "normal scheduling",
+              Percentile(impact_us, 0.5),
               Percentile(impact_us, 1.0), impact_us.size());
   std::printf("per-tick minimum over the replays [us]: p99 %.2f  max %.2f\n", m99, mmax);
   std::printf("SwingPlanner::Step thread CPU [us]: p50 %.2f  p99 %.2f  max %.2f\n", c50, c99, cmax);
@@ -173,7 +179,7 @@ int main(int argc, char** argv) {
         << ", \"tpmpc_solve_us_max_tickmin\": " << mmax << ", \"tpmpc_step_cpu_us_p50\": " << c50 << ", \"tpmpc_step_cpu_us_max\": " << cmax
         << ", \"tpmpc_bench_ticks\": " << solve_us.size()
         << ", \"tpmpc_bench_sched_fifo\": " << (realtime ? 1 : 0)
-        << ", \"tpmpc_qp_iterations_max\": " << max_iterations
+        << ", \"tpmpc_qp_iterations_max\": " << max_iterations << ", \"tpmpc_bench_cpu\": " << (realtime ? cpu : -1)
         << ", \"tpmpc_qp_failures\": " << failures << "}\n";
     if (!out) {
       std::fprintf(stderr, "bench_planner: cannot write %s\n", json_path.c_str());

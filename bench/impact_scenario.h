@@ -219,12 +219,26 @@ inline long ReportAgainstLoop(const Scenario& sc) {
   return d == 0 ? 0 : (d < 0 ? 1 : d);
 }
 
-/// SCHED_FIFO at a middle priority and locked memory for the replay; false if not permitted.
-inline bool EnterRealtime() {
+/// The CPU the replays are pinned to by default: none (-1). Measured on the 2-vCPU development VM
+/// (docs/realtime.md, "Interference"): pinned to CPU 0 the solve max was 79, 110, 1985 and 2124 us
+/// in four runs, pinned to CPU 1 1976 and 1238 us, unpinned 987 and 411 us. The max is one
+/// hypervisor stall of the vCPU during a solve whichever CPU it runs on, so pinning is left to
+/// `--cpu` (bench_planner) for such experiments.
+constexpr int kBenchCpu = -1;
+
+/// SCHED_FIFO at a middle priority, locked memory and, for cpu >= 0 (if the machine has it), the
+/// calling thread pinned to that CPU for the replay; false if SCHED_FIFO is not permitted.
+inline bool EnterRealtime(int cpu = kBenchCpu) {
   sched_param param{};
   param.sched_priority = 50;
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) return false;
   mlockall(MCL_CURRENT | MCL_FUTURE);
+  if (cpu >= 0 && cpu < CPU_SETSIZE) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(cpu, &set);
+    sched_setaffinity(0, sizeof set, &set);  // a CPU that does not exist: refused, left unpinned
+  }
   return true;
 }
 
