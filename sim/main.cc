@@ -109,7 +109,8 @@ struct ShellCounters {
   std::uint64_t max_safe_detect_ticks = 0;  ///< realtime: largest last-command-to-safe-mode gap [ticks]
   std::uint64_t unusable_commands = 0;  ///< realtime: commands too old (or future) when taken
   std::uint64_t rejected_logged = 0;    ///< realtime: core rejections (first 10 logged)
-  std::uint64_t resyncs = 0;            ///< realtime: slot clock reset after a stall > 10 slots
+  std::uint64_t resyncs = 0;            ///< realtime: clock slips (a tick ended > 1 slot late)
+  std::uint64_t slipped_ns = 0;         ///< realtime: wall time the slips left out of simulated time
   std::uint64_t warmup_timeouts = 0;    ///< realtime: warm-up ticks without their command
   std::uint64_t held_ticks = 0;         ///< realtime: ticks that re-applied the newest command (ZOH)
   std::uint64_t overruns = 0;           ///< realtime: ticks that ended after their wall-clock slot
@@ -559,13 +560,19 @@ class SimProcess {
       FinishTick();
       Publish();
       if (sim_.tick() % kTicksPerMinute == 0) MinuteReport();
-      // Absolute-time sleep to the next 1 ms slot; resynchronise after a long stall.
+      // Absolute-time sleep to the next 1 ms slot. A tick that ends more than one period after
+      // the next slot was itself held up (on the development VM: its vCPU not run by the
+      // hypervisor for 1-7 ms, docs/realtime.md "Interference"): the clock slips to now instead
+      // of catching up the missed slots back to back, which would give the controllers ~0.2 ms
+      // per tick and make their commands stale for no fault of theirs. Simulated time then lags
+      // the wall clock by the slip, counted and reported.
       slot += period_ns;
       const std::int64_t after = stork::dds::SteadyNowNs();
       if (after > slot) {
         ++counters_.overruns;
-        if (after - slot > 10 * period_ns) {
+        if (after - slot > period_ns) {
           ++counters_.resyncs;
+          counters_.slipped_ns += static_cast<std::uint64_t>(after - slot);
           slot = after;
         }
         continue;
@@ -616,8 +623,10 @@ class SimProcess {
                   static_cast<unsigned long long>(c.unusable_commands), rt_.realtime_max_age_ticks);
       std::printf("  warm-up               %d ticks before the realtime clock (%llu without their command)\n",
                   rt_.realtime_warmup_ticks, static_cast<unsigned long long>(c.warmup_timeouts));
-      std::printf("  overruns              %llu (clock resynchronised %llu times)\n",
-                  static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.resyncs));
+      std::printf("  overruns              %llu (clock slipped %llu times, %.1f ms in all: simulated time "
+                  "behind the wall clock)\n",
+                  static_cast<unsigned long long>(c.overruns), static_cast<unsigned long long>(c.resyncs),
+                  1e-6 * static_cast<double>(c.slipped_ns));
       std::printf("  stale command ticks   %llu (applied command > %d ticks old or none; max age %llu)\n",
                   static_cast<unsigned long long>(c.stale_command_ticks), static_cast<int>(kStaleCommandTicks),
                   static_cast<unsigned long long>(c.max_command_age));
