@@ -121,6 +121,9 @@ int main(int argc, char** argv) {
   const auto max = Number(rt_out, R"(sensor-to-torque us.* max ([\d.]+))");
   const auto stale = Number(rt_out, R"(stale command ticks\s+(\d+))");
   const auto overruns = Number(rt_out, R"(overruns\s+(\d+))");
+  // Ticks that ended more than a slot late slip the simulator's clock (docs/realtime.md).
+  const auto slips = Number(rt_out, R"(clock slipped (\d+) times)");
+  const auto slipped_ms = Number(rt_out, R"(clock slipped \d+ times, ([\d.]+) ms)");
   const bool standing = rt_out.find(" standing\n") != std::string::npos;
   if (!p50 || !p99 || !stale) {
     std::fprintf(stderr, "bench_stack: no latency line in the summary\n%s\n", rt_out.c_str());
@@ -178,9 +181,11 @@ int main(int argc, char** argv) {
   std::printf("bench_stack: lockstep %llu ticks: rtf %.3f\n", static_cast<unsigned long long>(lock_ticks), rtf);
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
-  std::printf("bench_stack: realtime scheduling %s; simulator overruns %.0f; robot %s; load average %.2f\n",
+  std::printf("bench_stack: realtime scheduling %s; simulator overruns %.0f (clock slips %.0f, %.1f ms); robot %s; "
+              "load average %.2f\n",
               RealtimePermitted() ? "SCHED_FIFO + pinned" : "normal (chrt/taskset not permitted)",
-              overruns.value_or(-1.0), standing ? "standing" : "fallen", load[0]);
+              overruns.value_or(-1.0), slips.value_or(-1.0), slipped_ms.value_or(-1.0),
+              standing ? "standing" : "fallen", load[0]);
   if (!json.empty()) {
     std::ofstream f(json);
     f << "{\n"
@@ -190,6 +195,8 @@ int main(int argc, char** argv) {
       << "  \"sensor_to_torque_us_max\": " << max.value_or(0.0) << ",\n"
       << "  \"stack_realtime_stale_command_ticks\": " << *stale << ",\n"
       << "  \"stack_realtime_overruns\": " << overruns.value_or(-1.0) << ",\n"
+      << "  \"stack_realtime_clock_slips\": " << slips.value_or(-1.0) << ",\n"
+      << "  \"stack_realtime_slipped_ms\": " << slipped_ms.value_or(-1.0) << ",\n"
       << "  \"stack_realtime_standing\": " << (standing ? 1 : 0) << ",\n"
       << "  \"stack_rt_scheduling\": " << (RealtimePermitted() ? 1 : 0) << ",\n"
       << "  \"stack_loadavg_1m\": " << load[0] << ",\n"
