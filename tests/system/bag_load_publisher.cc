@@ -192,10 +192,14 @@ class TypedLoadTopic : public LoadTopic {
 struct ServiceSpec {
   const char* name;
   std::vector<std::uint32_t> topics;  // indices into kLoadTopics
+  stork::dds::Memory memory;          // as the real process: stork-sim shares no memory (UDP only)
 };
 const std::vector<ServiceSpec>& Services() {
-  static const std::vector<ServiceSpec> s = {{"sim", {0, 1, 7}},  {"estimator", {2}}, {"planner", {3}},
-                                             {"wbc", {4, 5}},     {"disturb", {6}}};
+  using stork::dds::Memory;
+  static const std::vector<ServiceSpec> s = {
+      {"sim", {0, 1, 7}, Memory::kIsolated}, {"estimator", {2}, Memory::kShared},
+      {"planner", {3}, Memory::kShared},     {"wbc", {4, 5}, Memory::kShared},
+      {"disturb", {6}, Memory::kShared}};
   return s;
 }
 
@@ -238,6 +242,7 @@ int RunService(const ServiceSpec& spec, const Options& o, int up, int go) {
   stork::dds::ParticipantOptions po;
   po.mode = stork::dds::ParseMode(o.mode);
   po.process_name = std::string("bag_load_") + spec.name;
+  po.memory = spec.memory;
   stork::dds::Participant participant(po);
   std::vector<std::unique_ptr<LoadTopic>> topics;
   for (std::uint32_t index : spec.topics) topics.push_back(MakeTopic(participant, index));
