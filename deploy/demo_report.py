@@ -10,7 +10,34 @@ import math
 import os
 import sys
 
-RECOVERY_TOLERANCE_M = 0.01  # CoM back within 1 cm of its pre-hit position counts as recovered
+# Recovery time (docs/experiments.md, "Recovery time"; the same as stork-loop's RecoveryTime): from
+# the ball contact until, for the rest of the run, the horizontal CoM speed stays below
+# RECOVERY_SPEED and the horizontal distance to the settled CoM (its mean over the run's last
+# SETTLE_WINDOW) below RECOVERY_DISTANCE. Not "back at the pre-hit position": after a large hit the
+# CoM settles a few cm away (friction, stance-foot slip), which the survival verdict allows.
+RECOVERY_SPEED = 0.05      # [m/s]
+RECOVERY_DISTANCE = 0.005  # [m]
+SETTLE_WINDOW = 0.5        # [s]
+
+
+def recovery_time(t, xy, vxy, hit):
+    """Seconds from index `hit` until the CoM settled for good, or None (not settled / too short)."""
+    if hit is None or t[-1] - t[hit] < SETTLE_WINDOW:
+        return None
+    tail = [p for ti, p in zip(t, xy) if ti >= t[-1] - SETTLE_WINDOW]
+    sx = sum(p[0] for p in tail) / len(tail)
+    sy = sum(p[1] for p in tail) / len(tail)
+
+    def ok(i):
+        return (math.hypot(*vxy[i]) < RECOVERY_SPEED and
+                math.hypot(xy[i][0] - sx, xy[i][1] - sy) < RECOVERY_DISTANCE)
+
+    if not ok(len(t) - 1):
+        return None
+    first = len(t) - 1
+    while first > hit and ok(first - 1):
+        first -= 1
+    return max(0.0, t[first] - t[hit])
 
 
 def read_csv(path):
@@ -41,12 +68,10 @@ def run_metrics(run_dir):
         hit = next((i for i, e in enumerate(exc) if e > 0.0), None)
         if hit is not None:
             m["max_excursion"] = max(exc[hit:])
-            last_out = max((i for i in range(hit, len(exc)) if exc[i] > RECOVERY_TOLERANCE_M),
-                           default=None)
-            if last_out is None:
-                m["recovery"] = 0.0
-            elif last_out < len(exc) - 1 and as_bool(gt[-1]["alive"]):
-                m["recovery"] = t[last_out + 1] - t[hit]
+            if as_bool(gt[-1]["alive"]):
+                xy = [(float(r["com_position.x"]), float(r["com_position.y"])) for r in gt]
+                vxy = [(float(r["com_velocity.x"]), float(r["com_velocity.y"])) for r in gt]
+                m["recovery"] = recovery_time(t, xy, vxy, hit)
         if m["survived"] is None:
             m["survived"] = as_bool(gt[-1]["alive"])
             m["failure"] = gt[-1]["failure"].replace("FAILURE_", "").lower() + " (no DONE report)"
@@ -124,7 +149,7 @@ def main():
     for name, (m, _) in runs.items():
         survived = "-" if m["survived"] is None else ("yes" if m["survived"] else "no")
         failure = "" if m["survived"] else m["failure"]
-        recovery = fmt(m["recovery"], ".2f", none="not recovered" if m["max_excursion"] else "-")
+        recovery = fmt(m["recovery"], ".2f", none="not settled" if (m["survived"] and m["max_excursion"]) else "-")
         lines.append(f"| {name} | {survived} | {failure} | {fmt(m['impulse'], '.2f')} | "
                      f"{fmt(m['max_excursion'], '.3f')} | {recovery} |")
     table = "\n".join(lines)
@@ -133,9 +158,11 @@ def main():
     with open(os.path.join(args.dir, "report.md"), "w") as f:
         f.write("# Stork demo: frontal ball under both schemes\n\n")
         f.write("Every process ran over DDS in lockstep; each run stands on one foot, then a ball "
-                f"is released at t = {args.hit_at:g} s. Recovery time: from the first CoM "
-                f"excursion until the CoM stays within {RECOVERY_TOLERANCE_M * 100:g} cm of its "
-                "pre-hit position. Recordings (MCAP) and CSV exports are beside this file.\n\n")
+                f"is released at t = {args.hit_at:g} s. Recovery time: from the ball contact until, "
+                f"for the rest of the run, the horizontal CoM speed stays below {RECOVERY_SPEED:g} "
+                f"m/s and the CoM within {RECOVERY_DISTANCE * 1000:g} mm of where it settles (its "
+                f"mean over the last {SETTLE_WINDOW:g} s); '-' for a failed run. Recordings (MCAP) "
+                "and CSV exports are beside this file.\n\n")
         f.write(table + "\n\n")
         for p in plots:
             f.write(f"![{os.path.basename(p)}]({os.path.basename(p)})\n\n")

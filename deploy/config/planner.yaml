@@ -17,7 +17,7 @@ tpmpc:
   stance_leg_mass: 11.5  # m_st [kg] (URDF leg)
   swing_leg_mass: 11.5   # m_sw [kg]
   hip_offset: [-0.02, 0.06, 0.23]  # (l_x, l_y, l_z): hip = p_b + (l_x, +-l_y, -l_z) [m], (4)-(5)
-  leg_length_max: 0.70   # L_leg: |hip - p_sw|_1 <= L_leg, (16) as 8 rows per step [m]
+  leg_length_max: 0.95   # L_leg: |hip - p_sw|_1 <= L_leg, (16) as 8 rows per step, hip turned with the torso [m]
   max_qp_iterations: 0   # active-set changes per solve, 0 = the solver's default [-]
   warm_start: true       # start each solve from the previous active set
   weights:               # diagonal weights of (10), per axis x, y, z

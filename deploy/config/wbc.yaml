@@ -41,7 +41,7 @@ contact:
   torque_limit_scale: 0.98     # torques within this fraction of the URDF effort limits [-]
   joint_limit_margin: 0.05     # level 2: joints kept this far inside the URDF position limits [rad]
   knee_min: 0.15               # knees kept bent at least this much (straight-leg singularity) [rad]
-  limit_horizon: 0.08          # braking horizon of the joint-limit rows [s]
+  limit_horizon: 0.25          # tuned (default 0.08): braking horizon of the joint-limit rows; 0.08 braked the swing hip pitch so hard at its limit after a hit that level 2 became infeasible and the stance foot yawed (docs/wbc.md) [s]
   edge_cop_whole_sole: true    # shift: the rolling swing foot's CoP anywhere in its sole (false: on the inner edge line)
 
 stand:                         # double support -> shift -> lift -> hold (targets for hips at y = +-0.06 m: docs/wbc.md)

@@ -54,6 +54,7 @@ void ControllerStack::Reset() {
   wbc_->Reset();
   estimate_ = nullptr;
   mpc_time_us_ = 0.0;
+  last_plan_ = nullptr;
 }
 
 bool ControllerStack::planner_in_hold() const {
@@ -83,6 +84,8 @@ const wbc::WbcOutput& ControllerStack::Step(const SensorSample& sense,
       plan = nullptr;
     }
   }
+  last_plan_ = plan;
+  last_ref_ = ref;
   // -> JointCommand k.
   return wbc_->Step(est.state, plan ? &ref : nullptr, !est.valid);
 }

@@ -40,6 +40,12 @@ class ControllerStack {
   bool planner_in_hold() const;
   bool has_planner() const { return planner_ != nullptr; }
   const wbc::WholeBodyController& wbc() const { return *wbc_; }
+  /// The last tick's SwingPlan (null without planner or before the first valid plan).
+  const planner::SwingPlanResult* last_plan() const { return last_plan_; }
+  /// The planner core (null for wbc-only).
+  const planner::SwingPlanner* planner() const { return planner_.get(); }
+  /// The swing reference sampled from it for the WBC (zero without a plan).
+  const wbc::SwingReference& last_swing_reference() const { return last_ref_; }
 
  private:
   dyn::Model model_;
@@ -48,6 +54,8 @@ class ControllerStack {
   std::unique_ptr<wbc::WholeBodyController> wbc_;
   const estimator::RobotStateEstimate* estimate_ = nullptr;
   double mpc_time_us_ = 0.0;
+  const planner::SwingPlanResult* last_plan_ = nullptr;
+  wbc::SwingReference last_ref_;
 };
 
 }  // namespace stork::loop

@@ -92,6 +92,27 @@ double BisectMass(double lo, double hi, double tolerance,
   return lo;
 }
 
+double RecoveryTime(const std::vector<RecoverySample>& samples, double contact_time) {
+  if (samples.empty() || samples.back().t - contact_time < kRecoverySettleWindow) return -1.0;
+  const double t_end = samples.back().t;
+  Eigen::Vector2d settled = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (const RecoverySample& s : samples) {
+    if (s.t >= t_end - kRecoverySettleWindow) {
+      settled += s.com;
+      ++n;
+    }
+  }
+  settled /= static_cast<double>(n);
+  const auto ok = [&](const RecoverySample& s) {
+    return s.com_velocity.norm() < kRecoverySpeed && (s.com - settled).norm() < kRecoveryDistance;
+  };
+  if (!ok(samples.back())) return -1.0;
+  std::size_t first = samples.size() - 1;
+  while (first > 0 && ok(samples[first - 1])) --first;
+  return std::max(0.0, samples[first].t - contact_time);
+}
+
 InProcessLoop::InProcessLoop(const LoopOptions& options) : options_(options) {
   sim_config_ = sim::LoadSimConfig(Join(options_.config_dir, "sim.yaml"));
   sim_ = std::make_unique<sim::Simulator>(sim_config_);
@@ -110,6 +131,8 @@ LoopSummary InProcessLoop::Run() {
   std::vector<double> wbc_us, mpc_us;
   wbc_us.reserve(n_ticks);
   mpc_us.reserve(n_ticks);
+  std::vector<RecoverySample> recovery;
+  recovery.reserve(n_ticks);
   commands_.clear();
   if (record_commands_) commands_.reserve(n_ticks);
 
@@ -120,14 +143,16 @@ LoopSummary InProcessLoop::Run() {
     csv << "t,phase,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,swing_x,swing_y,swing_z,"
            "swing_ref_x,swing_ref_y,swing_ref_z,L_x,L_y,L_z,mpc_us,wbc_us,l1,l2,l3,plan_used,"
            "normal_left,normal_right,torso_tilt,excursion,res1,res2,res3,torso_err_x,torso_err_y,"
-           "torso_err_z,q0,q1,q2,q3,q4,q5,q6,q7,q8,q9,stance_slip,stance_tilt,stance_friction_use\n";
+           "torso_err_z,q0,q1,q2,q3,q4,q5,q6,q7,q8,q9,stance_slip,stance_tilt,stance_friction_use,"
+           "cop_x,cop_y,cop_cmd_x,cop_cmd_y,stance_yaw,tau_use,tau_use_joint,swing_ref_vx,"
+           "swing_ref_vy,swing_ref_vz,swing_ref_ax,swing_ref_ay,swing_ref_az,mpc_com_x,mpc_com_y,"
+           "mpc_com_z,mpc_swing_end_x,mpc_swing_end_y,mpc_swing_end_z,com_vx,com_vy,com_vz,leg_model,leg_true,tauz_cmd,tauz_meas,fz_meas\n";
     csv.precision(6);
   }
 
   bool ball_started = false;
   bool push_started = false;
   bool sim_error = false;
-  double last_out_of_band = -1.0;
   SensorSample hooked_sense;
   const auto wall0 = std::chrono::steady_clock::now();
   const double hold_start = stack_->wbc().stand().hold_start_time();
@@ -197,7 +222,11 @@ LoopSummary InProcessLoop::Run() {
     }
     if (hit) {
       sum.max_com_excursion = std::max(sum.max_com_excursion, truth.com_excursion);
-      if (truth.com_excursion > 0.01) last_out_of_band = t;
+      RecoverySample r;
+      r.t = t;
+      r.com = truth.com_position.head<2>();
+      r.com_velocity = truth.com_velocity.head<2>();
+      recovery.push_back(r);
     }
     if (csv) {
       csv << t << ',' << static_cast<int>(out.phase) << ',' << truth.com_position.x() << ','
@@ -219,7 +248,63 @@ LoopSummary InProcessLoop::Run() {
       const int st = static_cast<int>(stack_->wbc().stand().stance());
       const Eigen::Vector3d f_st = out.solution.segment<3>(wbc::Layout::Wrench(st));
       const double use = f_st.z() > 1e-6 ? f_st.head<2>().norm() / f_st.z() : 0.0;
-      csv << ',' << truth.stance_slip << ',' << truth.stance_tilt << ',' << use << '\n';
+      csv << ',' << truth.stance_slip << ',' << truth.stance_tilt << ',' << use;
+      // Stance centre of pressure relative to the sole centre, in the stance foot frame: measured
+      // (the F/T wrench of SensorData, about the ankle axis 0.05 m above the sole) and commanded
+      // (the WBC's wrench, in W about the foot frame origin).
+      const auto cop = [&](const Eigen::Vector3d& f, const Eigen::Vector3d& tq) -> Eigen::Vector2d {
+        const wbc::ContactConfig& c = stack_->wbc().config().contact;
+        if (f.z() < 1.0) return {0.0, 0.0};
+        return {(-tq.y() - c.sole_depth * f.x()) / f.z() - c.sole_centre_x,
+                (tq.x() - c.sole_depth * f.y()) / f.z()};
+      };
+      const Eigen::Matrix3d R_st = truth.foot_orientation[st].toRotationMatrix();
+      const Eigen::Vector2d cop_meas = cop(sense->foot_wrench[st].force, sense->foot_wrench[st].torque);
+      const Eigen::Vector2d cop_cmd =
+          cop(R_st.transpose() * f_st,
+              R_st.transpose() * out.solution.segment<3>(wbc::Layout::Wrench(st) + 3));
+      const Eigen::Vector3d hx = R_st.col(0);
+      double tau_use = 0.0;
+      int tau_joint = -1;
+      for (int j = 0; j < kNumJoints; ++j) {
+        const double lim = stack_->wbc().torque_limits()[j];
+        const double u = lim > 0.0 ? std::abs(out.command.torque[j]) / lim : 0.0;
+        if (u > tau_use) {
+          tau_use = u;
+          tau_joint = j;
+        }
+      }
+      csv << ',' << cop_meas.x() << ',' << cop_meas.y() << ',' << cop_cmd.x() << ','
+          << cop_cmd.y() << ',' << std::atan2(hx.y(), hx.x()) << ',' << tau_use << ','
+          << tau_joint;
+      const wbc::SwingReference& sr = stack_->last_swing_reference();
+      csv << ',' << sr.v.x() << ',' << sr.v.y() << ',' << sr.v.z() << ',' << sr.a.x() << ','
+          << sr.a.y() << ',' << sr.a.z();
+      const planner::SwingPlanResult* plan = stack_->last_plan();
+      if (plan != nullptr && plan->horizon > 0 && stack_->planner_in_hold()) {
+        const int mid = std::min(plan->horizon - 1, 4);
+        const int end = plan->horizon - 1;
+        csv << ',' << plan->com_position(0, mid) << ',' << plan->com_position(1, mid) << ','
+            << plan->com_position(2, mid) << ',' << plan->swing_position(0, end) << ','
+            << plan->swing_position(1, end) << ',' << plan->swing_position(2, end);
+      } else {
+        csv << ",nan,nan,nan,nan,nan,nan";
+      }
+      csv << ',' << truth.com_velocity.x() << ',' << truth.com_velocity.y() << ','
+          << truth.com_velocity.z();
+      // The swing leg's Manhattan length |hip - p_sw|_1 of (16): the TP-MPC's hip (p_b + h_sw in
+      // W) and the true hip (p_b + R_WT h_sw, the offset turning with the torso).
+      if (const planner::SwingPlanner* pl = stack_->planner()) {
+        const planner::ParticleState& x = pl->particles();
+        const Eigen::Vector3d h = pl->tpmpc().SwingHipOffset();
+        const Eigen::Matrix3d R_WT = truth.state.base_orientation.normalized().toRotationMatrix();
+        csv << ',' << (x.p_b + h - x.p_sw).lpNorm<1>() << ',' << (x.p_b + R_WT * h - x.p_sw).lpNorm<1>();
+      } else {
+        csv << ",nan,nan";
+      }
+      // Stance yaw moment about the foot's z axis: commanded (WBC) and measured (F/T) [N m].
+      csv << ',' << R_st.col(2).dot(out.solution.segment<3>(wbc::Layout::Wrench(st) + 3)) << ','
+          << sense->foot_wrench[st].torque.z() << ',' << sense->foot_wrench[st].force.z() << '\n';
     }
     try {
       sim_->Step();
@@ -248,10 +333,8 @@ LoopSummary InProcessLoop::Run() {
       sum.survived = false;
       if (sum.failure == "none") sum.failure = sim::ToString(dist->failure);
     }
-    if (dist->contact_start_time >= 0.0 && last_out_of_band >= 0.0) {
-      sum.recovery_time = last_out_of_band + period - dist->contact_start_time;
-    } else if (dist->contact_start_time >= 0.0) {
-      sum.recovery_time = 0.0;
+    if (dist->contact_start_time >= 0.0 && sum.survived && !sim_error) {
+      sum.recovery_time = RecoveryTime(recovery, dist->contact_start_time);
     }
   } else if (options_.ball || options_.push) {
     sum.survived = false;

@@ -57,6 +57,27 @@ struct LoopOptions {
   std::function<void(std::uint64_t tick, const SensorSample&, const wbc::WbcOutput&)> tick_hook;
 };
 
+/// Recovery after a hit (docs/experiments.md, "Recovery time"): the CoM counts as settled from
+/// the first time after which, to the end of the run, its horizontal speed stays below
+/// kRecoverySpeed and its horizontal distance to the settled position stays below
+/// kRecoveryDistance; the settled position is the mean horizontal CoM over the last
+/// kRecoverySettleWindow of the run. Independent of where the CoM settles (friction and the
+/// stance foot's small slip leave it a few cm from its pre-hit position after a large hit).
+inline constexpr double kRecoverySpeed = 0.05;        ///< [m/s]
+inline constexpr double kRecoveryDistance = 0.005;    ///< [m]
+inline constexpr double kRecoverySettleWindow = 0.5;  ///< [s]
+
+struct RecoverySample {
+  double t = 0.0;                                   ///< [s]
+  Eigen::Vector2d com = Eigen::Vector2d::Zero();    ///< horizontal CoM in W [m]
+  Eigen::Vector2d com_velocity = Eigen::Vector2d::Zero();  ///< [m/s]
+};
+
+/// Time from `contact_time` until the CoM settled (as above) over `samples` (the ticks from contact
+/// to the end of the run, in time order). -1 when the run ends less than kRecoverySettleWindow after
+/// contact or the CoM is not settled at its end.
+double RecoveryTime(const std::vector<RecoverySample>& samples, double contact_time);
+
 struct LoopSummary {
   bool survived = false;        ///< alive at the end (and the ball, if any, survived)
   std::string failure = "none";  ///< first failed survival criterion
@@ -71,7 +92,8 @@ struct LoopSummary {
   double peak_force = 0.0;      ///< [N]
   double contact_time = -1.0;   ///< ball contact start [s]
   double max_com_excursion = 0.0;  ///< horizontal CoM distance from the pre-hit CoM [m]
-  double recovery_time = -1.0;  ///< from contact until the CoM stays within 1 cm of pre-hit [s]
+  /// From contact until the CoM has settled for good (RecoveryTime); -1 if it did not [s].
+  double recovery_time = -1.0;
   double simulated = 0.0;       ///< [s]
   double wall = 0.0;            ///< [s]
   double rtf = 0.0;             ///< simulated / wall

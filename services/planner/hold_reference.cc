@@ -79,7 +79,7 @@ StancePhase HoldReference::Update(const ParticleState& x, bool swing_contact,
     // Torso reference: the model's CoM C x + D + offset on target with p_sw on its reference.
     const double c_1 = planner_.C()(0, 0), c_2 = planner_.C()(0, 3);
     reference_.p_b =
-        (reference_.p_com - planner_.D(x.p_st) - com_offset - c_2 * reference_.p_sw) / c_1;
+        (reference_.p_com - planner_.D(x) - com_offset - c_2 * reference_.p_sw) / c_1;
   }
   return phase_;
 }

@@ -95,6 +95,7 @@ const ParticleState& ParticleKinematics::Compute(const FloatingBaseState& s) {
   x_.p_sw = dyn::FramePose(model_, data_, swing_frame_).translation();
   x_.v_sw = dyn::FrameVelocity(model_, data_, swing_frame_).head<3>();
   x_.p_st = dyn::FramePose(model_, data_, stance_frame_).translation();
+  x_.hip_rotation = quat.toRotationMatrix();
   return x_;
 }
 

@@ -44,7 +44,7 @@ const SwingPlanResult& SwingPlanner::Step(const PlannerInput& input) {
   }
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
   if (config_.use_com_offset) {
-    offset = input.com_position - (tpmpc_.C() * particles_.x() + tpmpc_.D(particles_.p_st));
+    offset = input.com_position - (tpmpc_.C() * particles_.x() + tpmpc_.D(particles_));
   }
   const Foot swing = Other(config_.tpmpc.stance);
   const bool swing_contact = input.foot_contact[static_cast<std::size_t>(swing)];

@@ -86,7 +86,7 @@ Vector12d ParticleState::x() const {
 
 bool ParticleState::AllFinite() const {
   return p_b.allFinite() && p_sw.allFinite() && v_b.allFinite() && v_sw.allFinite() &&
-         p_st.allFinite();
+         p_st.allFinite() && hip_rotation.allFinite();
 }
 
 bool TpmpcReference::AllFinite() const {
@@ -240,10 +240,16 @@ Vector3d TpmpcPlanner::D(const Vector3d& p_st) const {
   return (params_.stance_leg_mass * (p_st + h_st_) + params_.swing_leg_mass * h_sw_) / (2.0 * m_);
 }
 
+Vector3d TpmpcPlanner::D(const ParticleState& x0) const {
+  const Matrix3d& R = x0.hip_rotation;
+  return (params_.stance_leg_mass * (x0.p_st + R * h_st_) + params_.swing_leg_mass * (R * h_sw_)) /
+         (2.0 * m_);
+}
+
 TpmpcPlanner::Vector15d TpmpcPlanner::ReferenceVector(const ParticleState& x0,
                                                       const TpmpcReference& ref) const {
   Vector15d r;
-  r << ref.p_com - D(x0.p_st) - ref.com_offset, ref.p_sw, ref.v_sw, ref.p_b, ref.v_b;
+  r << ref.p_com - D(x0) - ref.com_offset, ref.p_sw, ref.v_sw, ref.p_b, ref.v_b;
   return r;
 }
 
@@ -255,6 +261,13 @@ void TpmpcPlanner::BuildLinearTerms(const ParticleState& x0, const TpmpcReferenc
   g.noalias() += K_r_ * r;
   ub = ub_0_;
   ub.noalias() -= ub_x_ * x;
+  // ub_0 holds L - sigma' h_sw for the upright torso; the hip turns with the torso (R_WT h_sw).
+  const Vector3d dh = h_sw_ - x0.hip_rotation * h_sw_;
+  std::array<double, 8> shift{};
+  for (int j = 0; j < 8; ++j) shift[static_cast<std::size_t>(j)] = LegSigns()[j].dot(dh);
+  for (int k = 0; k < n_; ++k) {
+    for (int j = 0; j < 8; ++j) ub(8 * k + j) += shift[static_cast<std::size_t>(j)];
+  }
 }
 
 double TpmpcPlanner::CostConstant(const ParticleState& x0, const TpmpcReference& ref) const {
@@ -328,7 +341,7 @@ void TpmpcPlanner::FillFallback(const ParticleState& x0, const TpmpcReference& r
     x_hold << x0.p_b, x0.p_sw, Vector3d::Zero(), Vector3d::Zero();
     for (int k = 0; k <= n_; ++k) plan_x_.col(k) = x_hold;
     plan_u_.setZero();
-    plan_d_ = D(x0.p_st) + (ref.com_offset.allFinite() ? ref.com_offset : Vector3d::Zero());
+    plan_d_ = D(x0) + (ref.com_offset.allFinite() ? ref.com_offset : Vector3d::Zero());
     has_plan_ = true;
     elapsed_ = 0.0;
     StorePlan();
@@ -386,7 +399,7 @@ const SwingPlanResult& TpmpcPlanner::Plan(const ParticleState& x0, const TpmpcRe
   result_.iterations = qp.iterations;
   if (qp.status == qp::Status::kOptimal && qp.x.allFinite()) {
     U_ = qp.x;
-    Rollout(x0.x(), U_, D(x0.p_st) + ref.com_offset);
+    Rollout(x0.x(), U_, D(x0) + ref.com_offset);
     StorePlan();
     result_.shifted = false;
   } else {
@@ -411,7 +424,7 @@ const SwingPlanResult& TpmpcPlanner::Hold(const ParticleState& x0, const TpmpcRe
   x_hold << x0.p_b, x0.p_sw, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero();
   for (int k = 0; k <= n_; ++k) plan_x_.col(k) = x_hold;
   plan_u_.setZero();
-  plan_d_ = D(x0.p_st) + ref.com_offset;
+  plan_d_ = D(x0) + ref.com_offset;
   has_plan_ = true;
   elapsed_ = 0.0;
   StorePlan();

@@ -57,7 +57,7 @@ struct TpmpcParams {
   /// L_leg: bound on the Manhattan distance |d|_1 from the swing hip to the swing foot frame (16)
   /// [m]. As |d|_2 <= |d|_1 <= sqrt(3) |d|_2, it admits every point within L/sqrt(3) of the hip
   /// and none beyond L (docs/planner.md explains the default).
-  double leg_length_max = 0.70;
+  double leg_length_max = 0.95;
   TpmpcWeights weights;
   /// Time between two Plan() calls [s]; a fallback plan is the last solved plan advanced by this
   /// much per failed call.
@@ -77,6 +77,11 @@ struct ParticleState {
   Eigen::Vector3d v_b = Eigen::Vector3d::Zero();   ///< [m/s]
   Eigen::Vector3d v_sw = Eigen::Vector3d::Zero();  ///< [m/s]
   Eigen::Vector3d p_st = Eigen::Vector3d::Zero();  ///< stance foot frame origin [m]
+  /// The torso orientation R_WT at x_0. The hip offsets (l_x, +-l_y, -l_z) are fixed in the torso
+  /// frame, so in W a hip sits at p_b + R_WT h (held constant over the horizon; the model stays
+  /// linear). Identity = the paper's upright torso. The one-foot hold rolls the torso ~0.2 rad,
+  /// which moves the hips ~5 cm sideways against an upright model (docs/planner.md).
+  Eigen::Matrix3d hip_rotation = Eigen::Matrix3d::Identity();
 
   /// x = [p_b, p_sw, v_b, v_sw].
   Vector12d x() const;
@@ -145,8 +150,10 @@ class TpmpcPlanner {
   /// C of (9) and F of (13) (3 x 12).
   const Eigen::Matrix<double, 3, 12>& C() const { return C_; }
   const Eigen::Matrix<double, 3, 12>& F() const { return F_; }
-  /// D of (9) for a stance foot at p_st (without com_offset).
+  /// D of (9) for a stance foot at p_st (without com_offset), hips of an upright torso.
   Eigen::Vector3d D(const Eigen::Vector3d& p_st) const;
+  /// D of (9) at x_0: the stance foot x0.p_st, hip offsets turned by x0.hip_rotation.
+  Eigen::Vector3d D(const ParticleState& x0) const;
   /// A~ (12n x 12) and B~ (12n x 6n) of (23).
   const Eigen::MatrixXd& A_tilde() const { return A_tilde_; }
   const Eigen::MatrixXd& B_tilde() const { return B_tilde_; }

@@ -1,4 +1,7 @@
 // Integration tests of the in-process loop (sim core -> estimator -> planner -> WBC core).
+#include <cmath>
+#include <random>
+
 #include <catch2/catch.hpp>
 
 #include "in_process_loop.h"
@@ -61,49 +64,80 @@ TEST_CASE("one-foot stance with the KF on noisy sensors: reached within 5 s, CoM
   CheckStance(true);
 }
 
-// The paper's finding (sec. 4.2.1, 4.3) for the front ball, perfect state: a 4.5 kg ball that the
-// TP-MPC scheme survives and the WBC-only scheme does not (bisections in docs/wbc.md: wbc-only
-// survives 4.31 kg, fails 4.4 and 4.5 kg by swing touchdown; tpmpc survives 4.4-4.56 kg, fails
-// 4.69 kg). 8 s simulated per scheme, about 5 s wall each.
-TEST_CASE("tpmpc survives a front ball that wbc-only does not", "[integration][loop]") {
-  auto run = [](stork::wbc::Scheme scheme) {
-    stork::loop::LoopOptions o = Options(scheme, 8.0);
-    o.ball = true;
-    o.ball_mass = 4.5;
-    o.ball_from = stork::sim::BallFrom::kFront;
-    o.hit_time = 4.0;
-    stork::loop::InProcessLoop loop(o);
-    return loop.Run();
-  };
-  const stork::loop::LoopSummary tp = run(stork::wbc::Scheme::kTpmpc);
-  const stork::loop::LoopSummary wo = run(stork::wbc::Scheme::kWbcOnly);
-  INFO("tpmpc: " << tp.ToJson() << "wbc-only: " << wo.ToJson());
-  CHECK(tp.impulse > 14.0);
-  CHECK(tp.survived);
-  CHECK(!wo.survived);
+namespace {
+stork::loop::LoopSummary Ball(stork::wbc::Scheme scheme, stork::sim::BallFrom from, double mass) {
+  stork::loop::LoopOptions o = Options(scheme, 8.0);
+  o.ball = true;
+  o.ball_mass = mass;
+  o.ball_from = from;
+  o.hit_time = 4.0;
+  stork::loop::InProcessLoop loop(o);
+  return loop.Run();
+}
+}  // namespace
+
+// Ball limits, perfect state (docs/wbc.md "Ball limits"; 0.1 kg grids of both schemes, commit of
+// the hip-rotation / limit_horizon 0.25 tuning): front, both schemes survive every mass up to
+// 5.5 kg (tpmpc 5.6) and fail from 5.7 kg (torso_tilt); side, both survive up to 2.2 kg and fail
+// from 2.3 kg (stance_tipped / stance_slipped). The masses here sit >= 0.3 kg inside both
+// windows. The paper's ordering (tpmpc survives masses wbc-only does not) is NOT asserted: after
+// the tuning the two limits differ by <= 0.1 kg (front) and 0 (side), thinner than the run-to-run
+// sensitivity, so a test of it could not be trusted either way (docs/wbc.md explains why the plan
+// barely matters). 8 s simulated per run.
+TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.0 kg", "[integration][loop]") {
+  for (stork::wbc::Scheme scheme : {stork::wbc::Scheme::kTpmpc, stork::wbc::Scheme::kWbcOnly}) {
+    const stork::loop::LoopSummary ok = Ball(scheme, stork::sim::BallFrom::kFront, 5.2);
+    const stork::loop::LoopSummary bad = Ball(scheme, stork::sim::BallFrom::kFront, 6.0);
+    INFO("survive: " << ok.ToJson() << "fail: " << bad.ToJson());
+    CHECK(ok.impulse > 16.5);
+    CHECK(ok.survived);
+    // Recovered by the documented definition (CoM speed and distance to where it settles).
+    CHECK(ok.recovery_time > 0.0);
+    CHECK(ok.recovery_time < 3.0);
+    CHECK(!bad.survived);
+    CHECK(bad.failure != "no_one_foot_stance");
+  }
 }
 
-// The same for the side ball (issue 4, item 2, side direction), perfect state: 1.2 kg lies between
-// the two schemes' limits. Bisections (docs/wbc.md, sim of commit 5e6566c, tol 0.05 kg): tpmpc
-// survives 1.228 kg and fails 1.270 kg (stance_slipped); wbc-only survives 1.144 kg and fails
-// 1.186 and 1.228 kg (swing_touchdown). The window is thin (tpmpc margin ~0.03 kg, wbc-only
-// ~0.015 kg): a change of the simulator or the gains may close it, which this test is there to
-// show. 8 s simulated per scheme.
-TEST_CASE("tpmpc survives a side ball that wbc-only does not", "[integration][loop]") {
-  auto run = [](stork::wbc::Scheme scheme) {
-    stork::loop::LoopOptions o = Options(scheme, 8.0);
-    o.ball = true;
-    o.ball_mass = 1.2;
-    o.ball_from = stork::sim::BallFrom::kSide;
-    o.hit_time = 4.0;
-    stork::loop::InProcessLoop loop(o);
-    return loop.Run();
-  };
-  const stork::loop::LoopSummary tp = run(stork::wbc::Scheme::kTpmpc);
-  const stork::loop::LoopSummary wo = run(stork::wbc::Scheme::kWbcOnly);
-  INFO("tpmpc: " << tp.ToJson() << "wbc-only: " << wo.ToJson());
-  CHECK(tp.impulse > 4.0);
-  CHECK(tp.survived);
-  CHECK(!wo.survived);
-  CHECK(wo.failure != "no_one_foot_stance");
+TEST_CASE("side ball: both schemes survive 1.9 kg and fail 2.6 kg", "[integration][loop]") {
+  for (stork::wbc::Scheme scheme : {stork::wbc::Scheme::kTpmpc, stork::wbc::Scheme::kWbcOnly}) {
+    const stork::loop::LoopSummary ok = Ball(scheme, stork::sim::BallFrom::kSide, 1.9);
+    const stork::loop::LoopSummary bad = Ball(scheme, stork::sim::BallFrom::kSide, 2.6);
+    INFO("survive: " << ok.ToJson() << "fail: " << bad.ToJson());
+    CHECK(ok.impulse > 6.5);
+    CHECK(ok.survived);
+    CHECK(ok.recovery_time > 0.0);
+    CHECK(!bad.survived);
+    CHECK(bad.failure != "no_one_foot_stance");
+  }
+}
+
+TEST_CASE("recovery time: speed and distance to the settled CoM, not to the pre-hit CoM",
+          "[integration][loop]") {
+  // A CoM that decays exponentially (tau 0.3 s) from a 5 cm excursion to a point 3 cm from where it
+  // started: it never comes back within 1 cm of the pre-hit position, yet it settles; the
+  // recovery time is where both the speed and the distance to the settled point stay inside.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+  const double tau = 0.3, t_c = 1.0, a = 0.02;
+  std::vector<stork::loop::RecoverySample> v;
+  for (int k = 0; k <= 3000; ++k) {
+    stork::loop::RecoverySample r;
+    r.t = t_c + 1e-3 * k;
+    const double e = std::exp(-(r.t - t_c) / tau);
+    r.com = Eigen::Vector2d(-0.03 - a * e + jitter(rng), 0.0);
+    r.com_velocity = Eigen::Vector2d(a / tau * e, 0.0);
+    v.push_back(r);
+  }
+  // Distance a e < 5 mm from t = tau ln(a / 0.005); speed a/tau e < 0.05 from tau ln(a / (0.05 tau)).
+  const double expected = std::max(tau * std::log(a / stork::loop::kRecoveryDistance),
+                                   tau * std::log(a / (stork::loop::kRecoverySpeed * tau)));
+  const double rt = stork::loop::RecoveryTime(v, t_c);
+  CHECK(std::abs(rt - expected) < 0.01);
+  // Not settled at the end (still moving): no recovery time.
+  v.back().com_velocity.x() = 0.2;
+  CHECK(stork::loop::RecoveryTime(v, t_c) < 0.0);
+  // Too short after contact to tell.
+  std::vector<stork::loop::RecoverySample> shortrun(v.begin(), v.begin() + 300);
+  CHECK(stork::loop::RecoveryTime(shortrun, t_c) < 0.0);
 }

@@ -11,6 +11,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
 
 #include "alloc_counter.h"
@@ -298,6 +299,48 @@ TEST_CASE("TP-MPC: leg-length rows are |hip - p_sw|_1 <= L at every step", "[uni
         const double margin = p.leg_length_max - LegManhattan(p, x.segment<3>(0), x.segment<3>(3));
         CHECK(std::abs(slack.segment<8>(8 * k).minCoeff() - margin) < 1e-9);
       }
+    }
+  }
+}
+
+TEST_CASE("TP-MPC: with a turned torso the hips turn with it (leg rows and D)", "[unit]") {
+  // The hip offsets are fixed in the torso frame: hip = p_b + R_WT h. A random torso rotation must
+  // give leg rows whose tightest one is L - |p_b + R h_sw - p_sw|_1 at every step, and
+  // D = (m_st (p_st + R h_st) + m_sw R h_sw) / 2m.
+  TpmpcParams p;
+  p.horizon = 8;
+  std::mt19937 rng(11);
+  for (Foot stance : {Foot::kLeft, Foot::kRight}) {
+    p.stance = stance;
+    TpmpcPlanner planner(p);
+    VectorXd g(planner.num_variables()), ub(planner.num_constraints());
+    const double side = Side(p);
+    const Vector3d h_sw(p.hip_offset.x(), -side * p.hip_offset.y(), -p.hip_offset.z());
+    const Vector3d h_st(p.hip_offset.x(), side * p.hip_offset.y(), -p.hip_offset.z());
+    const Masses m = MassesOf(p);
+    for (int trial = 0; trial < 20; ++trial) {
+      const Scenario nominal = NominalHold(p);
+      ParticleState s = nominal.x;
+      const Vector3d axis = RandomVector(rng, 1.0).normalized();
+      s.hip_rotation = Eigen::AngleAxisd(0.4 * (trial + 1) / 20.0, axis).toRotationMatrix();
+      s.v_sw = RandomVector(rng, 0.5);
+      VectorXd U(planner.num_variables());
+      for (int k = 0; k < 2 * p.horizon; ++k) U.segment<3>(3 * k) = RandomVector(rng, 20.0);
+      planner.BuildLinearTerms(s, nominal.ref, g, ub);
+      const VectorXd slack = ub - planner.A_qp() * U;
+      Vector12d x = s.x();
+      for (int k = 0; k < p.horizon; ++k) {
+        x = Step(x, U.segment<6>(6 * k), p.dt);
+        const Vector3d d = x.segment<3>(0) + s.hip_rotation * h_sw - x.segment<3>(3);
+        CHECK(std::abs(slack.segment<8>(8 * k).minCoeff() - (p.leg_length_max - d.lpNorm<1>())) <
+              1e-9);
+      }
+      const Vector3d D_expected =
+          (m.m_st * (s.p_st + s.hip_rotation * h_st) + m.m_sw * (s.hip_rotation * h_sw)) / (2.0 * m.m());
+      CHECK((planner.D(s) - D_expected).norm() < 1e-12);
+      // Identity rotation: the upright model of the paper.
+      s.hip_rotation.setIdentity();
+      CHECK((planner.D(s) - planner.D(s.p_st)).norm() < 1e-15);
     }
   }
 }
