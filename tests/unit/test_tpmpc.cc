@@ -455,6 +455,7 @@ TEST_CASE("TP-MPC: a failed QP gives the previous plan shifted, flagged", "[unit
   TpmpcParams p;
   p.max_qp_iterations = 1;
   p.warm_start = false;
+  p.leg_length_max = 0.70;  // tighter than the default, so that `far` activates several rows
   Scenario s = NominalHold(p);
   Scenario far = s;
   far.ref.p_sw += Vector3d(0.5, -0.3, -0.1);  // needs several active rows
