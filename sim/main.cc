@@ -161,6 +161,11 @@ class SimProcess {
       spdlog::error("simulation stopped at tick {}: {}", sim_.tick(), e.what());
       rc = kExitFailure;
     }
+    // The final samples reach every reliable reader before the process (and its UDP repairs) ends.
+    const auto ack = std::chrono::milliseconds(2000);
+    const bool acked = node_.sensor.WaitAcknowledged(ack) && node_.truth.WaitAcknowledged(ack) &&
+                       node_.report.WaitAcknowledged(ack);
+    if (!acked) spdlog::warn("not every reader acknowledged the last samples within {} ms", ack.count());
     PrintSummary(rc);
     return rc;
   }

@@ -55,6 +55,15 @@ class Writer {
   bool WaitMatched(int count, std::chrono::milliseconds timeout) const {
     return events_.WaitMatched(count, timeout);
   }
+  /// Waits until every matched reliable reader acknowledged every sample written (immediately
+  /// true for a best-effort writer); false on timeout. Call before exiting, so the last samples
+  /// are not lost with the process (over UDP a repair needs the writer alive).
+  bool WaitAcknowledged(std::chrono::milliseconds timeout) const {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<std::int32_t>(ns / 1'000'000'000),
+               static_cast<std::uint32_t>(ns % 1'000'000'000))) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   EventCounts events() const { return events_.counts(); }
   std::uint64_t write_failures() const { return write_failures_.load(); }
   eprosima::fastdds::dds::DataWriter* get() const { return writer_; }

@@ -78,6 +78,10 @@
         </liveliness>
         <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
 
     <data_reader profile_name="stork_lockstep_stream_reader">
@@ -182,6 +186,10 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
 
     <data_reader profile_name="stork_event_reader">
@@ -213,6 +221,10 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
 
     <data_reader profile_name="stork_report_reader">
@@ -282,6 +294,10 @@
         </liveliness>
         <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="stork_lockstep_stream_reader_udp">
       <topic>
@@ -368,6 +384,10 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="stork_event_reader_udp">
       <topic>
@@ -392,6 +412,10 @@
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
+      <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
+           period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
+           the unrepaired last ones); 20 ms keeps the history short. -->
+      <times><heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod></times>
     </data_writer>
     <data_reader profile_name="stork_report_reader_udp">
       <topic>

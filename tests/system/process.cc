@@ -105,4 +105,27 @@ Command RealtimeCommand(const std::string& exe, std::vector<std::string> args, i
   return {"/usr/bin/chrt", a};
 }
 
+std::vector<double> CsvColumn(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<double> out;
+  if (!std::getline(in, line)) return out;
+  int col = -1, k = 0;
+  std::stringstream hs(line);
+  for (std::string h; std::getline(hs, h, ','); ++k) {
+    if (h == name) col = k;
+  }
+  if (col < 0) return out;
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::string cell;
+    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {
+    }
+    if (cell == "true") out.push_back(1.0);
+    else if (cell == "false") out.push_back(0.0);
+    else out.push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return out;
+}
+
 }  // namespace stork::test

@@ -65,4 +65,8 @@ int TestDomainId(int offset);
 /// Directory for this test's process logs (created).
 std::string TestLogDir();
 
+/// Column `name` of a CSV written by `stork-bag export`, as numbers (true/false -> 1/0); empty if
+/// the file or the column is absent.
+std::vector<double> CsvColumn(const std::string& path, const std::string& name);
+
 }  // namespace stork::test

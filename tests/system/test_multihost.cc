@@ -126,29 +126,6 @@ std::optional<double> Number(const std::string& text, const std::string& pattern
   return std::nullopt;
 }
 
-/// Column `name` of a CSV written by `stork-bag export`, as numbers (true/false -> 1/0).
-std::vector<double> CsvColumn(const std::string& path, const std::string& name) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<double> out;
-  if (!std::getline(in, line)) return out;
-  int col = -1, k = 0;
-  std::stringstream hs(line);
-  for (std::string h; std::getline(hs, h, ','); ++k) {
-    if (h == name) col = k;
-  }
-  if (col < 0) return out;
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::string cell;
-    for (int i = 0; i <= col && std::getline(ls, cell, ','); ++i) {
-    }
-    if (cell == "true") out.push_back(1.0);
-    else if (cell == "false") out.push_back(0.0);
-    else out.push_back(std::strtod(cell.c_str(), nullptr));
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -246,8 +223,8 @@ TEST_CASE("simulator and controllers on two hosts joined by a 0.2 ms link hold t
   const std::string csv_dir = logs + "_csv";
   REQUIRE(Run(std::string(STORK_BAG_EXE) + " export " + bag + " -o " + csv_dir) == 0);
   const std::string csv = csv_dir + "/stork_ground_truth.csv";
-  const std::vector<double> one_foot = CsvColumn(csv, "one_foot_phase");
-  const std::vector<double> alive = CsvColumn(csv, "alive");
+  const std::vector<double> one_foot = stork::test::CsvColumn(csv, "one_foot_phase");
+  const std::vector<double> alive = stork::test::CsvColumn(csv, "alive");
   INFO("csv " << csv);
   REQUIRE(one_foot.size() >= static_cast<std::size_t>(0.9 * kDuration * 1000.0));
   REQUIRE(alive.size() == one_foot.size());

@@ -120,6 +120,23 @@ struct Services {
   std::unique_ptr<ChildProcess> estimator, planner, wbc;
 };
 
+/// stork-sim in realtime for `duration` s under `deploy/stork up`'s realtime scheduling.
+std::unique_ptr<ChildProcess> StartRealtimeSim(int domain, double duration, const std::string& logs) {
+  const RtCommand sc = Rt(STORK_SIM_EXE,
+                          {"--mode", "realtime", "--duration", Fmt(duration), "--config",
+                           kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "info"},
+                          80, true, true);
+  return std::make_unique<ChildProcess>(sc.path, sc.args, Env(domain), logs + "_sim");
+}
+
+/// Waits up to `wait` for the simulator to end (else stops it), stops the services; the exit code.
+int EndRealtimeRun(ChildProcess& sim, Services& services, std::chrono::milliseconds wait) {
+  std::optional<int> rc = sim.WaitExit(wait);
+  if (!rc) rc = sim.Stop();
+  services.Stop();
+  return *rc;
+}
+
 /// `name <number>` from the simulator's summary, or nullopt.
 std::optional<double> SummaryNumber(const std::string& text, const std::string& pattern) {
   std::smatch m;
@@ -359,11 +376,8 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
 
   Services services(domain, "realtime", logs, planner_cfg, true);
   std::this_thread::sleep_for(1000ms);  // the services build their models before the simulator starts
-  const RtCommand sc = Rt(STORK_SIM_EXE,
-                          {"--mode", "realtime", "--duration", Fmt(kDuration), "--config",
-                           kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "info"},
-                          80, true, true);
-  ChildProcess sim(sc.path, sc.args, Env(domain), logs + "_sim");
+  const std::unique_ptr<ChildProcess> sim_process = StartRealtimeSim(domain, kDuration, logs);
+  ChildProcess& sim = *sim_process;
   // A 2 kg frontal ball in the one-foot stance (t = 8 s).
   {
     stork::dds::ParticipantOptions po;
@@ -381,13 +395,11 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
     REQUIRE(disturb.Write(ball));
     std::this_thread::sleep_for(500ms);
   }
-  std::optional<int> sim_rc = sim.WaitExit(120000ms);
-  if (!sim_rc) sim_rc = sim.Stop();
-  services.Stop();
+  const int sim_rc = EndRealtimeRun(sim, services, 120000ms);
   const std::string out = sim.Stdout();
   INFO("sim:\n" << out << sim.Stderr().substr(0, 3000));
   INFO(services.Logs());
-  REQUIRE(*sim_rc == 0);
+  REQUIRE(sim_rc == 0);
 
   const auto ticks = SummaryNumber(out, R"(ticks\s+(\d+))");
   const auto stale = SummaryNumber(out, R"(stale command ticks\s+(\d+))");
@@ -443,11 +455,8 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
     stork::dds::Reader<stork::msg::WbcDiagnostics> diag(participant);
     Services services(domain, "realtime", logs, planner_cfg, true, scheme);
     std::this_thread::sleep_for(1000ms);  // the services build their models first
-    const RtCommand sc = Rt(STORK_SIM_EXE,
-                            {"--mode", "realtime", "--duration", Fmt(kDuration), "--config",
-                             kConfigDir + "/sim.yaml", "--startup-timeout", "30", "--log-level", "info"},
-                            80, true, true);
-    ChildProcess sim(sc.path, sc.args, Env(domain), logs + "_sim");
+    const std::unique_ptr<ChildProcess> sim_process = StartRealtimeSim(domain, kDuration, logs);
+    ChildProcess& sim = *sim_process;
 
     std::uint64_t lift_tick = 0, hold_tick = 0, last_tick = 0, used = 0;
     bool lifted = false, holding = false;
@@ -494,13 +503,11 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
       }
       if (!got && !sim.running()) break;
     }
-    std::optional<int> sim_rc = sim.WaitExit(5000ms);
-    if (!sim_rc) sim_rc = sim.Stop();
-    services.Stop();
+    const int sim_rc = EndRealtimeRun(sim, services, 5000ms);
     const std::string out = sim.Stdout();
     INFO("sim:\n" << out << sim.Stderr().substr(0, 3000));
     INFO(services.Logs());
-    REQUIRE(*sim_rc == 0);
+    REQUIRE(sim_rc == 0);
     const double hold_s = 1e-3 * static_cast<double>(last_tick - hold_tick);
     std::printf("realtime stance, %s: one foot at %.3f s, hold from %.3f s for %.1f s, max |CoM error| "
                 "%.2f mm over %llu GroundTruth samples; %s\n",
