@@ -32,7 +32,7 @@ add_library(stork_bag_load_check STATIC system/bag_load_check.cc)
 target_include_directories(stork_bag_load_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/system)
 target_link_libraries(stork_bag_load_check PUBLIC stork_bag_core stork_mcap PRIVATE stork_warnings)
 add_executable(bag_load_check system/bag_load_check_main.cc)
-target_link_libraries(bag_load_check PRIVATE stork_bag_load_check CLI11::CLI11 stork_warnings)
+target_link_libraries(bag_load_check PRIVATE stork_bag_load_check stork_log CLI11::CLI11 stork_warnings)
 add_executable(test_bag_load system/test_bag_load.cc system/process.cc)
 target_link_libraries(test_bag_load PRIVATE
   stork_bag_load_check stork_bag_core stork_mcap stork_test_support Catch2::Catch2WithMain stork_warnings)

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "log/cli.h"
 #include "bag_load_check.h"
 
 int main(int argc, char** argv) {
@@ -17,14 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("file", mcap, "MCAP file written by stork-bag record")->required()->check(CLI::ExistingFile);
   app.add_option("report", report_path, "bag_load_publisher --report file")->required()->check(CLI::ExistingFile);
   app.add_option("--json", json_path, "also write the result as JSON");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
   try {
     std::ifstream in(report_path);
     std::stringstream text;

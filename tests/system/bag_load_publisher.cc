@@ -316,14 +316,7 @@ int DoMain(int argc, char** argv) {
       ->check(CLI::Range(0, 100));
   app.add_option("--seed", o.seed, "content seed (default 1)");
   app.add_option("--report", report_path, "also write the per-topic report to this file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
   stork::log::Init("bag_load_publisher", "warn");
 
   // One child process per service, forked before any DDS entity exists in this process; each
