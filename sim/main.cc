@@ -118,8 +118,9 @@ struct ShellCounters {
   /// kStaleCommandTicks ticks old, or that had none (fallback), after the first command arrived
   std::uint64_t stale_command_ticks = 0;
   std::uint64_t max_command_age = 0;    ///< realtime: largest age of an applied command [ticks]
-  std::uint64_t disturbances = 0;       ///< requests received
+  std::uint64_t disturbances = 0;       ///< requests received (each id once)
   std::uint64_t disturbance_rejects = 0;
+  std::uint64_t disturbance_repeats = 0;  ///< requests with an id already taken (ignored)
 };
 
 /// DDS endpoints of the simulator. Members are destroyed before the participant.
@@ -175,10 +176,10 @@ class SimProcess {
     stork::dds::ParticipantOptions o;
     o.mode = rt.mode;
     o.qos_file = rt.qos_file;
-    // No shared memory with any peer (UDPv4 only, no data-sharing; the `_udp` profiles): a peer
-    // SIGKILLed inside one of Fast DDS's interprocess mutexes (its JointCommand writer notifying
-    // this process's reader) would otherwise make a Fast DDS thread of this process throw after
-    // 1 s and abort it (docs/realtime.md, "A killed peer and shared memory").
+    // No shared memory with any peer (no data-sharing, the `_udp` endpoint profiles; UDPv4 as for
+    // every participant): a peer SIGKILLed inside one of Fast DDS's interprocess mutexes (its
+    // JointCommand writer notifying this process's reader) would otherwise make a Fast DDS thread
+    // of this process throw after 1 s and abort it (docs/realtime.md, "A killed peer and shared memory").
     o.memory = stork::dds::Memory::kIsolated;
     return o;
   }
@@ -291,6 +292,13 @@ class SimProcess {
   /// simulation time makes a lockstep run's disturbance land on the same tick every time.
   void ServiceDisturbances() {
     while (node_.disturbance.Take(disturbance_msg_)) {
+      if (SeenBefore(disturbance_msg_.id())) {
+        // A transient-local writer re-sends its history when it matches again (e.g. after a
+        // lease expiry): the same request must not hit the robot twice.
+        ++counters_.disturbance_repeats;
+        spdlog::info("disturbance {} received again; ignored", disturbance_msg_.id());
+        continue;
+      }
       ++counters_.disturbances;
       if (!(disturbance_msg_.start_time() > sim_.time() + 0.5 * sim_.config().control_period)) {
         StartDisturbance(disturbance_msg_);
@@ -315,6 +323,18 @@ class SimProcess {
         ++i;
       }
     }
+  }
+
+  /// Whether `id` is among the last kRecentIds request ids taken; records it if not.
+  bool SeenBefore(std::uint32_t id) {
+    const std::size_t n = std::min(recent_count_, kRecentIds);
+    if (std::find(recent_ids_.begin(), recent_ids_.begin() + static_cast<std::ptrdiff_t>(n), id) !=
+        recent_ids_.begin() + static_cast<std::ptrdiff_t>(n)) {
+      return true;
+    }
+    recent_ids_[recent_count_ % kRecentIds] = id;
+    ++recent_count_;
+    return false;
   }
 
   void StartDisturbance(const stork::msg::Disturbance& msg) {
@@ -641,9 +661,10 @@ class SimProcess {
                   static_cast<unsigned long long>(c.stale_command_ticks), static_cast<int>(kStaleCommandTicks),
                   static_cast<unsigned long long>(c.max_command_age));
     }
-    std::printf("  disturbances          %llu (rejected %llu)\n",
+    std::printf("  disturbances          %llu (rejected %llu, repeated ids ignored %llu)\n",
                 static_cast<unsigned long long>(c.disturbances),
-                static_cast<unsigned long long>(c.disturbance_rejects));
+                static_cast<unsigned long long>(c.disturbance_rejects),
+                static_cast<unsigned long long>(c.disturbance_repeats));
     std::printf("  command stream        %s\n", command_watch_.Summary().c_str());
     std::printf("  sensor-to-torque us   p50 %.1f p90 %.1f p99 %.1f p99.9 %.1f max %.1f (%zu samples)\n",
                 LatencyPercentileUs(0.5), LatencyPercentileUs(0.9), LatencyPercentileUs(0.99),
@@ -695,6 +716,9 @@ class SimProcess {
   stork::msg::Disturbance disturbance_msg_;
   stork::msg::DisturbanceReport report_msg_;
   static constexpr std::size_t kMaxScheduled = 16;
+  static constexpr std::size_t kRecentIds = 64;
+  std::array<std::uint32_t, kRecentIds> recent_ids_{};  ///< ring of the last request ids taken
+  std::size_t recent_count_ = 0;
   std::vector<stork::msg::Disturbance> scheduled_;  ///< requests waiting for their start_time
 };
 

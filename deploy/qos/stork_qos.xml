@@ -4,15 +4,16 @@
   Code selects profiles by name (common/dds/qos.h) and never changes QoS after loading them.
 
   Profiles
-    stork_participant_lockstep / _realtime   participants (short lease: a killed peer unmatches in ~2 s)
+    stork_participant_lockstep / _realtime   participants (UDPv4 only; short lease: a killed peer
+                                             unmatches in ~2 s)
     stork_lockstep_stream_writer / _reader   per-tick streams in lockstep (control and monitor):
                                              every sample delivered
     stork_realtime_stream_writer / _reader   per-tick control streams in realtime: newest sample only
     stork_realtime_monitor_writer / _reader  per-tick evaluation streams in realtime (+ 5 ms deadline)
-    stork_event_writer / _reader             disturbance requests (both modes, volatile)
+    stork_event_writer / _reader             disturbance requests (both modes, transient-local)
     stork_report_writer / _reader            disturbance reports (both modes, transient-local)
-    ..._udp                                  each of the above for an isolated process (stork-sim):
-                                             UDPv4 only, data-sharing OFF (a killed peer cannot
+    ..._udp                                  each endpoint profile above for an isolated process
+                                             (stork-sim): data-sharing OFF (a killed peer cannot
                                              leave a lock in its shared memory)
 
   Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
@@ -21,7 +22,12 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- The one transport of the `_udp` participants (at the end of this file). -->
+    <!-- The one transport of every participant: UDPv4 (loopback on one host). Not Fast DDS's
+         builtin SHM transport: in 2.9.1 a port whose listener is slow to answer is declared a
+         zombie and regenerated, and that path can hang the sending process for good (a spinning
+         thread, write() blocked in SharedMemTransport::push_discard; seen as a lockstep run that
+         stopped mid-run in `deploy/stork demo`, docs/dds.md "Transports"). Same-host samples of
+         the per-tick types still take data-sharing, which does not use the SHM transport. -->
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>stork_udp</transport_id>
@@ -31,6 +37,8 @@
 
     <participant profile_name="stork_participant_lockstep">
       <rtps>
+        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>2</sec></leaseDuration>
@@ -42,6 +50,8 @@
 
     <participant profile_name="stork_participant_realtime">
       <rtps>
+        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>2</sec></leaseDuration>
@@ -171,8 +181,12 @@
       </qos>
     </data_reader>
 
-    <!-- Events (Disturbance, DisturbanceReport): rare, must not be lost, keep a short history.
-         Volatile on purpose: a restarted simulator must not replay old disturbance requests. -->
+    <!-- Events (Disturbance): rare, must not be lost, keep a short history. TRANSIENT_LOCAL for
+         the reason the reports below are: discovery is asymmetric, and a request written once
+         stork-disturb's writer matched the simulator's reader, but before that reader matched the
+         writer, never reached a VOLATILE reader (the simulator ran a whole demo run without its
+         ball). A writer lives as long as its one request (stork-disturb exits after the answer);
+         the simulator takes each request id once, so a re-sent history is not applied twice. -->
     <data_writer profile_name="stork_event_writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
@@ -182,7 +196,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
@@ -198,7 +212,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
       </qos>
     </data_reader>
@@ -238,39 +252,14 @@
       </qos>
     </data_reader>
 
-    <!-- Isolated (`_udp`, common/dds/qos.h Memory::kIsolated; stork-sim): each profile above again
-         with UDPv4 as the only transport and data-sharing OFF, so the process shares no memory
-         with a peer. Fast DDS 2.9.1's data-sharing reader thread (DataSharingListener::run) locks
+    <!-- Isolated (`_udp`, common/dds/qos.h Memory::kIsolated; stork-sim): each endpoint profile
+         above again with data-sharing OFF, so the process (UDPv4 like every participant) shares
+         no memory with a peer. Fast DDS 2.9.1's data-sharing reader thread (DataSharingListener::run) locks
          an interprocess mutex in its notification segment that every matched writer process
          locks too; a writer SIGKILLed while holding it (or the list mutex of the segment's
          RobustInterprocessCondition) leaves it locked, the lock times out after 1 s and the
-         exception ends the reader process (std::terminate; docs/realtime.md). The SHM transport's
-         ports are locked the same way. Over UDP the kernel owns everything shared. -->
-    <participant profile_name="stork_participant_lockstep_udp">
-      <rtps>
-        <userTransports><transport_id>stork_udp</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <builtin>
-          <discovery_config>
-            <leaseDuration><sec>2</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
-          </discovery_config>
-        </builtin>
-      </rtps>
-    </participant>
-
-    <participant profile_name="stork_participant_realtime_udp">
-      <rtps>
-        <userTransports><transport_id>stork_udp</transport_id></userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-        <builtin>
-          <discovery_config>
-            <leaseDuration><sec>2</sec></leaseDuration>
-            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
-          </discovery_config>
-        </builtin>
-      </rtps>
-    </participant>
+         exception ends the reader process (std::terminate; docs/realtime.md). Over UDP the kernel
+         owns everything shared. -->
     <data_writer profile_name="stork_lockstep_stream_writer_udp">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -380,7 +369,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -395,7 +384,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_reader>

@@ -11,6 +11,7 @@
 
 #include "dds/participant.h"
 #include "dds/reader.h"
+#include "dds/writer.h"
 #include "process.h"
 
 using namespace std::chrono_literals;
@@ -181,4 +182,53 @@ TEST_CASE("stork-disturb ball --wait against a lockstep sim + hold commander pri
   commander.Stop();
   INFO(sim.Stdout());
   CHECK(sim.Stdout().find("disturbances          1") != std::string::npos);
+}
+
+TEST_CASE("a disturbance request written before the simulator exists reaches it, once per id",
+          "[system]") {
+  // The event topic is transient-local: a request written while no simulator's reader has
+  // matched (here: no simulator at all yet; in a demo run, one whose reader had not yet matched
+  // the writer that had matched it) is delivered when it matches. The same id written twice is
+  // applied once.
+  const int domain = stork::test::TestDomainId(1);
+  setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+  const std::string logs = stork::test::TestLogDir() + "/event_late_sim";
+  stork::dds::ParticipantOptions o;
+  stork::dds::Participant participant(o);
+  stork::dds::Writer<stork::msg::Disturbance> requests(participant);
+  stork::dds::Reader<stork::msg::DisturbanceReport> reports(participant);
+  stork::msg::Disturbance push;
+  push.id(4242);
+  push.kind(stork::msg::DISTURBANCE_PUSH);
+  push.start_time(0.2);
+  push.push_force(20.0);
+  push.push_duration(0.05);
+  push.push_direction().x(1.0);
+  push.push_body() = "torso";
+  REQUIRE(requests.Write(push));
+  REQUIRE(requests.Write(push));  // the same id again: ignored by the simulator
+
+  ChildProcess commander(STORK_HOLD_COMMANDER_EXE, {"--mode", "lockstep", "--log-level", "warn"},
+                         Env(domain), logs + "_commander");
+  ChildProcess sim(STORK_SIM_EXE, {"--mode", "lockstep", "--duration", "1", "--startup-timeout", "20"},
+                   Env(domain), logs + "_sim");
+  // ACCEPTED at its start_time (DONE would come after the recovery window, past this 1 s run).
+  bool accepted = false;
+  stork::msg::DisturbanceReport report;
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  while (!accepted && std::chrono::steady_clock::now() < until) {
+    if (reports.WaitTake(report, 1000ms) && report.id() == 4242 &&
+        report.state() == stork::msg::DISTURBANCE_ACCEPTED) {
+      accepted = true;
+      CHECK(report.header().stamp_ns() == 200000000);
+    }
+  }
+  CHECK(accepted);
+  const auto rc = sim.WaitExit(60s);
+  commander.Stop();
+  REQUIRE(rc.has_value());
+  CHECK(*rc == 0);
+  INFO(sim.Stdout());
+  CHECK(sim.Stdout().find("disturbances          1 (rejected 0, repeated ids ignored 1)") !=
+        std::string::npos);
 }

@@ -102,24 +102,20 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
     CHECK(r.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
     CHECK(r.history().kind == fdds::KEEP_ALL_HISTORY_QOS);
   }
-  SECTION("isolated profiles: each shared one again with UDPv4 only and no data-sharing") {
+  SECTION("participants: UDPv4 is the one transport (no SHM transport); isolated endpoint "
+          "profiles: each shared one again without data-sharing") {
     using stork::dds::Flow;
     using stork::dds::Memory;
     using stork::dds::Mode;
     for (const Mode m : {Mode::kLockstep, Mode::kRealtime}) {
       fdds::DomainParticipantQos pq;
       REQUIRE(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
-                  stork::dds::ParticipantProfile(m, Memory::kIsolated), pq) == ReturnCode_t::RETCODE_OK);
+                  stork::dds::ParticipantProfile(m), pq) == ReturnCode_t::RETCODE_OK);
       CHECK_FALSE(pq.transport().use_builtin_transports);
       REQUIRE(pq.transport().user_transports.size() == 1);
       CHECK(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
                 pq.transport().user_transports.front()) != nullptr);
-      fdds::DomainParticipantQos shared;
-      REQUIRE(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
-                  stork::dds::ParticipantProfile(m), shared) == ReturnCode_t::RETCODE_OK);
-      CHECK(shared.transport().use_builtin_transports);
-      CHECK(pq.wire_protocol().builtin.discovery_config.leaseDuration ==
-            shared.wire_protocol().builtin.discovery_config.leaseDuration);
+      CHECK(pq.wire_protocol().builtin.discovery_config.leaseDuration == eprosima::fastrtps::Duration_t(2, 0));
       for (const Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
         INFO(stork::dds::WriterProfile(m, f, Memory::kIsolated));
         fdds::DataWriterQos w, ws;
