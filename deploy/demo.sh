@@ -2,8 +2,9 @@
 # The Stork demo (called by `deploy/stork demo` after setup and build): starts every process in
 # lockstep, lets the robot go from double support to its one-foot stance, hits it with a frontal
 # ball under both schemes, records everything with stork-bag, and writes a report with a results
-# table and plots. Prints where the report is. Masses: 4.5 kg, where this robot shows the paper's
-# finding (TP-MPC survives, WBC-only does not; docs/wbc.md), and the paper's 9 kg.
+# table and plots. Prints where the report is. Masses: 4.5 kg, which both schemes survive on this
+# robot (their limits are ~5.6 kg, TP-MPC's lead within the noise; docs/wbc.md "Ball limits"), and
+# the paper's 9 kg, which neither survives here.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

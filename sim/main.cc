@@ -176,10 +176,10 @@ class SimProcess {
     stork::dds::ParticipantOptions o;
     o.mode = rt.mode;
     o.qos_file = rt.qos_file;
-    // No shared memory with any peer (no data-sharing, the `_udp` endpoint profiles; UDPv4 as for
-    // every participant): a peer SIGKILLed inside one of Fast DDS's interprocess mutexes (its
-    // JointCommand writer notifying this process's reader) would otherwise make a Fast DDS thread
-    // of this process throw after 1 s and abort it (docs/realtime.md, "A killed peer and shared memory").
+    // No shared memory with any peer (UDPv4 only, no data-sharing; the `_udp` profiles): a peer
+    // SIGKILLed inside one of Fast DDS's interprocess mutexes (its JointCommand writer notifying
+    // this process's reader) would otherwise make a Fast DDS thread of this process throw after
+    // 1 s and abort it (docs/realtime.md, "A killed peer and shared memory").
     o.memory = stork::dds::Memory::kIsolated;
     return o;
   }

@@ -15,7 +15,7 @@ Participant::Participant(const ParticipantOptions& options)
     : mode_(options.mode), memory_(options.memory) {
   LoadQosProfiles(ResolveQosFile(options.qos_file));
   domain_id_ = ResolveDomainId(options.domain_id);
-  const std::string profile = ParticipantProfile(mode_);
+  const std::string profile = ParticipantProfile(mode_, memory_);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const SecurityConfig security = ResolveSecurity(options.process_name);
   fdds::DomainParticipantQos qos;

@@ -27,14 +27,14 @@ struct ParticipantOptions {
   /// DDS-Security identity when STORK_SECURE=1 (security.h); empty: $STORK_SECURITY_IDENTITY,
   /// else the executable's file name.
   std::string process_name;
-  /// kIsolated: the `_udp` profiles for every Reader/Writer made from it (no data-sharing;
-  /// qos.h).
+  /// kIsolated: the `_udp` profiles for the participant and every Reader/Writer made from it
+  /// (UDPv4 only, no data-sharing; qos.h).
   Memory memory = Memory::kShared;
 };
 
 class Participant {
  public:
-  /// Loads the QoS file, creates the participant from ParticipantProfile(mode) (with the
+  /// Loads the QoS file, creates the participant from ParticipantProfile(mode, memory) (with the
   /// DDS-Security properties when STORK_SECURE=1 and the $STORK_DDS_TRANSPORT override, see
   /// security.h), a publisher and a subscriber. Throws std::runtime_error on failure.
   explicit Participant(const ParticipantOptions& options);

@@ -38,7 +38,9 @@ const char* Suffix(Memory memory) { return memory == Memory::kIsolated ? "_udp" 
 
 }  // namespace
 
-std::string ParticipantProfile(Mode mode) { return std::string("stork_participant_") + ModeName(mode); }
+std::string ParticipantProfile(Mode mode, Memory memory) {
+  return std::string("stork_participant_") + ModeName(mode) + Suffix(memory);
+}
 
 namespace {
 
@@ -64,8 +66,8 @@ std::string ReaderProfile(Mode mode, Flow flow, Memory memory) {
 std::vector<std::string> AllProfileNames() {
   std::set<std::string> names;
   for (Mode m : {Mode::kLockstep, Mode::kRealtime}) {
-    names.insert(ParticipantProfile(m));
     for (Memory s : {Memory::kShared, Memory::kIsolated}) {
+      names.insert(ParticipantProfile(m, s));
       for (Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
         names.insert(WriterProfile(m, f, s));
         names.insert(ReaderProfile(m, f, s));

@@ -27,18 +27,17 @@ enum class Flow {
 Mode ParseMode(const std::string& text);
 const char* ModeName(Mode mode);
 
-/// Whether a participant's endpoints may use shared memory with other processes. Every
-/// participant has UDPv4 as its one transport (no SHM transport; stork_qos.xml says why).
+/// Whether a participant and its endpoints may use shared memory with other processes.
 enum class Memory {
-  kShared,    ///< data-sharing delivery between same-host endpoints (the default)
-  /// No data-sharing (endpoint profiles `..._udp`): the process maps no other process's
+  kShared,    ///< Fast DDS's builtin UDPv4 + SHM transports, data-sharing delivery (the default)
+  /// UDPv4 only and no data-sharing (profiles `..._udp`): the process maps no other process's
   /// shared memory and no other process maps its own, so a peer SIGKILLed while holding one of
   /// Fast DDS's interprocess mutexes cannot block or abort it (stork-sim; docs/realtime.md).
   kIsolated,
 };
 
-/// Profile names in stork_qos.xml (endpoints, kIsolated: the same names with the suffix "_udp").
-std::string ParticipantProfile(Mode mode);
+/// Profile names in stork_qos.xml (kIsolated: the same names with the suffix "_udp").
+std::string ParticipantProfile(Mode mode, Memory memory = Memory::kShared);
 std::string WriterProfile(Mode mode, Flow flow, Memory memory = Memory::kShared);
 std::string ReaderProfile(Mode mode, Flow flow, Memory memory = Memory::kShared);
 /// Every profile name the code can ask for (the unit test checks each exists in the file).

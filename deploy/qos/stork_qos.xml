@@ -4,16 +4,16 @@
   Code selects profiles by name (common/dds/qos.h) and never changes QoS after loading them.
 
   Profiles
-    stork_participant_lockstep / _realtime   participants (UDPv4 only; short lease: a killed peer
-                                             unmatches in ~2 s)
+    stork_participant_lockstep / _realtime   participants (SHM with a 10 s port health check +
+                                             UDPv4; short lease: a killed peer unmatches in ~2 s)
     stork_lockstep_stream_writer / _reader   per-tick streams in lockstep (control and monitor):
                                              every sample delivered
     stork_realtime_stream_writer / _reader   per-tick control streams in realtime: newest sample only
     stork_realtime_monitor_writer / _reader  per-tick evaluation streams in realtime (+ 5 ms deadline)
     stork_event_writer / _reader             disturbance requests (both modes, transient-local)
     stork_report_writer / _reader            disturbance reports (both modes, transient-local)
-    ..._udp                                  each endpoint profile above for an isolated process
-                                             (stork-sim): data-sharing OFF (a killed peer cannot
+    ..._udp                                  each of the above for an isolated process (stork-sim):
+                                             UDPv4 only, data-sharing OFF (a killed peer cannot
                                              leave a lock in its shared memory)
 
   Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
@@ -22,22 +22,34 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- The one transport of every participant: UDPv4 (loopback on one host). Not Fast DDS's
-         builtin SHM transport: in 2.9.1 a port whose listener is slow to answer is declared a
-         zombie and regenerated, and that path can hang the sending process for good (a spinning
-         thread, write() blocked in SharedMemTransport::push_discard; seen as a lockstep run that
-         stopped mid-run in `deploy/stork demo`, docs/dds.md "Transports"). Same-host samples of
-         the per-tick types still take data-sharing, which does not use the SHM transport. -->
+    <!-- Transports. The shared participants (both modes) have the two below: Fast DDS's builtin
+         pair with one change, the SHM transport's port health check waits 10 s instead of 1 s.
+         The isolated `_udp` participants (stork-sim, at the end of this file) have UDPv4 only. In 2.9.1 a port whose listener thread stays inside one
+         message for longer than that timeout is declared a zombie and regenerated, and that path
+         can hang the sending process for good (a spinning thread, write() blocked in
+         SharedMemTransport::push_discard; seen as a lockstep run that stopped mid-run in
+         `deploy/stork demo`, docs/dds.md "Transports"). A listener can legitimately wait on a
+         writer that blocks for up to max_blocking_time (1 s) plus a VM stall. UDPv4 alone for
+         every process is no way out: the recorder's reliable keep-all readers (no data-sharing)
+         then livelocked the planner in repairs of 64 KB datagrams (2 of 4 demo runs). -->
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>stork_udp</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>stork_shm</transport_id>
+        <type>SHM</type>
+        <healthy_check_timeout_ms>10000</healthy_check_timeout_ms>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="stork_participant_lockstep">
       <rtps>
-        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <userTransports>
+          <transport_id>stork_shm</transport_id>
+          <transport_id>stork_udp</transport_id>
+        </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -50,7 +62,10 @@
 
     <participant profile_name="stork_participant_realtime">
       <rtps>
-        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <userTransports>
+          <transport_id>stork_shm</transport_id>
+          <transport_id>stork_udp</transport_id>
+        </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
@@ -252,14 +267,39 @@
       </qos>
     </data_reader>
 
-    <!-- Isolated (`_udp`, common/dds/qos.h Memory::kIsolated; stork-sim): each endpoint profile
-         above again with data-sharing OFF, so the process (UDPv4 like every participant) shares
-         no memory with a peer. Fast DDS 2.9.1's data-sharing reader thread (DataSharingListener::run) locks
+    <!-- Isolated (`_udp`, common/dds/qos.h Memory::kIsolated; stork-sim): each profile above again
+         with UDPv4 as the only transport and data-sharing OFF, so the process shares no memory
+         with a peer. Fast DDS 2.9.1's data-sharing reader thread (DataSharingListener::run) locks
          an interprocess mutex in its notification segment that every matched writer process
          locks too; a writer SIGKILLed while holding it (or the list mutex of the segment's
          RobustInterprocessCondition) leaves it locked, the lock times out after 1 s and the
-         exception ends the reader process (std::terminate; docs/realtime.md). Over UDP the kernel
-         owns everything shared. -->
+         exception ends the reader process (std::terminate; docs/realtime.md). The SHM transport's
+         ports are locked the same way. Over UDP the kernel owns everything shared. -->
+    <participant profile_name="stork_participant_lockstep_udp">
+      <rtps>
+        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="stork_participant_realtime_udp">
+      <rtps>
+        <userTransports><transport_id>stork_udp</transport_id></userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>2</sec></leaseDuration>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
     <data_writer profile_name="stork_lockstep_stream_writer_udp">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
