@@ -4,8 +4,7 @@
   Code selects profiles by name (common/dds/qos.h) and never changes QoS after loading them.
 
   Profiles
-    stork_participant_lockstep / _realtime   participants (SHM with a 10 s port health check +
-                                             UDPv4; short lease: a killed peer unmatches in ~2 s)
+    stork_participant_lockstep / _realtime   participants (short lease: a killed peer unmatches in ~2 s)
     stork_lockstep_stream_writer / _reader   per-tick streams in lockstep (control and monitor):
                                              every sample delivered
     stork_realtime_stream_writer / _reader   per-tick control streams in realtime: newest sample only
@@ -22,35 +21,21 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- Transports. The shared participants (both modes) have the two below: Fast DDS's builtin
-         pair with one change, the SHM transport's port health check waits 10 s instead of 1 s.
-         The isolated `_udp` participants (stork-sim, at the end of this file) have UDPv4 only. In 2.9.1 a port whose listener thread stays inside one
-         message for longer than that timeout is declared a zombie and regenerated, and that path
-         can hang the sending process for good (a spinning thread, write() blocked in
-         SharedMemTransport::push_discard; seen as a lockstep run that stopped mid-run in
-         `deploy/stork demo`, docs/dds.md "Transports"). A listener can legitimately wait on a
-         writer that blocks for up to max_blocking_time (1 s) plus a VM stall. UDPv4 alone for
-         every process is no way out: the recorder's reliable keep-all readers (no data-sharing)
-         then livelocked the planner in repairs of 64 KB datagrams (2 of 4 demo runs). -->
+    <!-- The one transport of the `_udp` participants (at the end of this file). The shared ones
+         have Fast DDS's builtin pair (SHM + UDPv4) with its defaults. A longer SHM port health
+         check than the default 1 s was tried against a hang of 2.9.1's port watchdog (docs/dds.md
+         "Transports") and is no fix: a participant checks every port it opens, and a port that a
+         killed process listened on then holds up its restart for the whole timeout (at 10 s the
+         planner restarted in test_faults did not come back within the run; at 1 s it does). -->
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>stork_udp</transport_id>
         <type>UDPv4</type>
       </transport_descriptor>
-      <transport_descriptor>
-        <transport_id>stork_shm</transport_id>
-        <type>SHM</type>
-        <healthy_check_timeout_ms>10000</healthy_check_timeout_ms>
-      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="stork_participant_lockstep">
       <rtps>
-        <userTransports>
-          <transport_id>stork_shm</transport_id>
-          <transport_id>stork_udp</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>2</sec></leaseDuration>
@@ -62,11 +47,6 @@
 
     <participant profile_name="stork_participant_realtime">
       <rtps>
-        <userTransports>
-          <transport_id>stork_shm</transport_id>
-          <transport_id>stork_udp</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>2</sec></leaseDuration>

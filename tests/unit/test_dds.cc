@@ -20,7 +20,6 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include "dds/clock.h"
 #include "dds/conversions.h"
@@ -118,16 +117,7 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
       fdds::DomainParticipantQos shared;
       REQUIRE(fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(
                   stork::dds::ParticipantProfile(m), shared) == ReturnCode_t::RETCODE_OK);
-      // Shared participants: the builtin pair with a 10 s SHM port health check (stork_qos.xml:
-      // 2.9.1's 1 s check declared a busy port a zombie and the regeneration hung the sender).
-      CHECK_FALSE(shared.transport().use_builtin_transports);
-      REQUIRE(shared.transport().user_transports.size() == 2);
-      const auto shm = std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(
-          shared.transport().user_transports.front());
-      REQUIRE(shm != nullptr);
-      CHECK(shm->healthy_check_timeout_ms() == 10000);
-      CHECK(std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(
-                shared.transport().user_transports.back()) != nullptr);
+      CHECK(shared.transport().use_builtin_transports);
       CHECK(pq.wire_protocol().builtin.discovery_config.leaseDuration ==
             shared.wire_protocol().builtin.discovery_config.leaseDuration);
       for (const Flow f : {Flow::kStream, Flow::kMonitor, Flow::kEvent, Flow::kReport}) {
