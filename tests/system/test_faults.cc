@@ -95,6 +95,7 @@ class UpRun {
   }
 
   int up_rc() const { return up_rc_; }
+  const std::string& RunDir() const { return run_; }
   std::string Log(const std::string& name) const { return ReadFile(run_ + "/" + name + ".log"); }
   std::string UpOutput() const { return ReadFile(runs_ + "/up.out"); }
   pid_t Pid(const std::string& name) const {
@@ -415,4 +416,45 @@ TEST_CASE("data-sharing segments of a SIGKILLed process are removed by the next 
     INFO(s);
     CHECK_FALSE(fs::exists(s));
   }
+}
+
+TEST_CASE("lockstep up --record: the recorder runs on the simulator's CPU and records every sample "
+          "of every topic",
+          "[system][faults]") {
+  // In lockstep the services run back to back on their CPU; a recorder below them there starved,
+  // its writers blocked on its acknowledgements and a demo run hung (docs/dds.md "Transports and a
+  // starved recorder"). `up` puts it on the simulator's CPU in lockstep.
+  const int domain = stork::test::TestDomainId(1);
+  UpRun run("lockstep_record", domain, 3.0, "--mode lockstep --record");
+  INFO(run.AllLogs());
+  REQUIRE(run.up_rc() == 0);
+  const std::string summary = run.WaitSimSummary(120s);
+  REQUIRE(!summary.empty());
+  CHECK(summary.find("command timeouts      0") != std::string::npos);
+  if (stork::test::RealtimePermitted()) {
+    const auto cpu = [&](const std::string& name) {
+      std::smatch m;
+      const std::string cmd = ReadFile(run.RunDir() + "/" + name + ".cmd");
+      return std::regex_search(cmd, m, std::regex(R"(taskset -c (\S+))")) ? m[1].str() : std::string("?");
+    };
+    CHECK(cpu("stork-bag") == cpu("stork-sim"));
+    CHECK(cpu("stork-bag") != cpu("stork-wbc"));
+  }
+  run.Down();  // the recorder prints its per-topic counts when it stops
+  const std::string bag = run.Log("stork-bag");
+  INFO(bag);
+  // "topic  received  sent  lost  writers" rows: every per-tick topic complete (3001 ticks).
+  const std::regex row(R"((stork/\w+)\s+(\d+)\s+(\d+)\s+(\d+)\s+\d+)");
+  int per_tick = 0;
+  for (auto it = std::sregex_iterator(bag.begin(), bag.end(), row); it != std::sregex_iterator(); ++it) {
+    const std::string topic = (*it)[1].str();
+    INFO(topic);
+    CHECK((*it)[2].str() == (*it)[3].str());
+    CHECK((*it)[4].str() == "0");
+    if (topic != "stork/disturbance" && topic != "stork/disturbance_report") {
+      ++per_tick;
+      CHECK((*it)[2].str() == "3001");
+    }
+  }
+  CHECK(per_tick == 6);
 }
