@@ -2,9 +2,10 @@
 # The Stork demo (called by `deploy/stork demo` after setup and build): starts every process in
 # lockstep, lets the robot go from double support to its one-foot stance, hits it with a frontal
 # ball under both schemes, records everything with stork-bag, and writes a report with a results
-# table and plots. Prints where the report is. Masses: 4.5 kg, which both schemes survive on this
-# robot (their limits are ~5.6 kg, TP-MPC's lead within the noise; docs/wbc.md "Ball limits"), and
-# the paper's 9 kg, which neither survives here.
+# table and plots. Prints where the report is. Masses: 4.5 kg, which both schemes survive, and
+# 6 kg, which TP-MPC survives and WBC-only does not (the paper's finding; on this robot the margin is
+# thin: with the Kalman filter tpmpc survives up to 6.0 kg, wbc-only up to 5.95 kg, docs/wbc.md
+# "Ball limits").
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,7 +13,7 @@ BUILD_DIR="${STORK_BUILD_DIR:-$ROOT/build}"
 BIN="$BUILD_DIR/bin"
 STORK="$ROOT/deploy/stork"
 OUT="${STORK_DEMO_DIR:-$ROOT/results/demo}"
-MASSES=(${STORK_DEMO_MASSES:-4.5 9})        # frontal ball masses [kg]
+MASSES=(${STORK_DEMO_MASSES:-4.5 6})        # frontal ball masses [kg]
 SCHEMES=(tpmpc wbc-only)
 HIT_AT="${STORK_DEMO_HIT_AT:-4.0}"          # simulation time of the ball's release [s]
 DURATION="${STORK_DEMO_DURATION:-8.5}"      # simulated seconds per run

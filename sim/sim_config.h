@@ -107,7 +107,7 @@ struct SurvivalConfig {
   double touchdown_force = 20.0;     ///< swing foot above this normal force touched down [N]
   double stance_tilt_limit = 0.15;   ///< stance sole tilt limit [rad]
   double stance_slip_limit = 0.02;   ///< stance sole horizontal drift limit since lift-off [m]
-  double torso_tilt_limit = 0.5;     ///< torso z axis vs world z [rad]
+  double torso_tilt_limit = 1.0;     ///< torso z axis vs world z [rad] (0.5 failed runs that recovered)
   double body_contact_margin = 0.0;  ///< a non-foot body touches when its lowest point < this [m]
   double com_recovery_time = 3.0;    ///< after a hit the CoM must be back within this [s]
   double com_recovery_tolerance = 0.05;  ///< horizontal distance to the pre-hit CoM [m]

@@ -65,7 +65,7 @@ survival:
   touchdown_force: 20.0          # swing foot above this touched down [N]
   stance_tilt_limit: 0.15        # stance sole tilt [rad]
   stance_slip_limit: 0.02        # stance sole drift since lift-off [m]
-  torso_tilt_limit: 0.5          # torso z vs world z [rad]
+  torso_tilt_limit: 1.0          # torso z vs world z [rad]; 0.5 failed runs that recovered (docs/simulator.md)
   body_contact_margin: 0.0       # a non-foot body touches the ground below this height [m]
   com_recovery_time: 3.0         # after a hit the CoM must be back within this [s]
   com_recovery_tolerance: 0.05   # horizontal distance to the pre-hit CoM [m]

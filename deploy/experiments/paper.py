@@ -21,10 +21,10 @@ PAPER_SURVIVES = {("tpmpc", 9.0): True, ("wbc-only", 9.0): True, ("tpmpc", 11.0)
 HIT_TIME = float(os.environ.get("STORK_EXP_HIT_TIME", "4.0"))      # ball release [s]; contact ~0.5 s later; the hold starts ~3.0 s
 DURATION = float(os.environ.get("STORK_EXP_DURATION", "8.1"))     # contact + 3 s recovery window + margin
 BISECT_STEPS = int(os.environ.get("STORK_EXP_BISECT_STEPS", "7"))
-BISECT_RANGE = {"front": (3.0, 6.0), "side": (0.25, 3.0)}  # [kg]; 7 steps: 0.023 kg and 0.021 kg resolution
+BISECT_RANGE = {"front": (3.0, 7.0), "side": (0.25, 3.0)}  # [kg]; 7 steps: 0.031 kg and 0.021 kg resolution
 # docs/wbc.md's stork-loop bisection results (perfect state), for comparison in the report.
-REFERENCE_LIMITS = {("tpmpc", "front"): 4.50, ("wbc-only", "front"): 4.31,
-                    ("tpmpc", "side"): 1.19, ("wbc-only", "side"): 0.84}
+REFERENCE_LIMITS = {("tpmpc", "front"): 6.00, ("wbc-only", "front"): 5.77,
+                    ("tpmpc", "side"): 2.29, ("wbc-only", "side"): 2.21}
 FIG_WINDOW = 2.5  # seconds of trace shown from the release
 
 

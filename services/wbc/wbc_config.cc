@@ -50,7 +50,7 @@ WbcConfig Parse(const Section& root) {
 
   const Section w = root.Sub("weights");
   w.RejectUnknownKeys({"com", "torso", "swing_position", "swing_orientation", "wrench",
-                       "posture"});
+                       "posture", "hold_swing_posture"});
   WbcWeights& q = cfg.weights;
   w.Get("com", q.com, config::Positive());
   w.Get("torso", q.torso, config::Positive());
@@ -58,6 +58,7 @@ WbcConfig Parse(const Section& root) {
   w.Get("swing_orientation", q.swing_orientation, config::Positive());
   w.Get("wrench", q.wrench, config::Positive());
   w.Get("posture", q.posture, config::Positive());
+  w.Get("hold_swing_posture", q.hold_swing_posture, config::Positive());
 
   const Section c = root.Sub("contact");
   c.RejectUnknownKeys({"sole_length", "sole_width", "sole_centre_x", "sole_depth", "zmp_margin", "edge_cop_whole_sole",

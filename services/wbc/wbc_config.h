@@ -40,6 +40,8 @@ struct WbcWeights {
   double swing_orientation = 0.3; ///< level 3: swing foot orientation [-]
   double wrench = 0.003;          ///< level 3: contact wrench (76)-(77), per N or N m [-]
   double posture = 0.05;          ///< level 3: joint posture regulariser [-]
+  /// level 3, hold phase: posture regulariser weight on the swing-leg joints; < 0 = `posture` [-]
+  double hold_swing_posture = -1.0;
 };
 
 /// Sole and contact model (the sole relative to the foot frame F, which sits on the ankle axis).

@@ -363,6 +363,9 @@ void WholeBodyController::BuildLevel3(const StandTargets& g, const SwingReferenc
     b(row + j) = k.posture_kp * (g.posture[j] - q_[7 + j]) - k.posture_kd * v_[6 + j];
   }
   w.segment<kNumJoints>(row).setConstant(wt.posture);
+  if (g.phase == StandPhase::kHold && wt.hold_swing_posture > 0.0) {
+    w.segment<5>(row + 5 * sw).setConstant(wt.hold_swing_posture);
+  }
   row += kNumJoints;
   m_[2] = row;
   p_[2] = 0;

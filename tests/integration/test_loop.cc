@@ -76,18 +76,15 @@ stork::loop::LoopSummary Ball(stork::wbc::Scheme scheme, stork::sim::BallFrom fr
 }
 }  // namespace
 
-// Ball limits, perfect state (docs/wbc.md "Ball limits"; 0.1 kg grids of both schemes, commit of
-// the hip-rotation / limit_horizon 0.25 tuning): front, both schemes survive every mass up to
-// 5.5 kg (tpmpc 5.6) and fail from 5.7 kg (torso_tilt); side, both survive up to 2.2 kg and fail
-// from 2.3 kg (stance_tipped / stance_slipped). The masses here sit >= 0.3 kg inside both
-// windows. The paper's ordering (tpmpc survives masses wbc-only does not) is NOT asserted: after
-// the tuning the two limits differ by <= 0.1 kg (front) and 0 (side), thinner than the run-to-run
-// sensitivity, so a test of it could not be trusted either way (docs/wbc.md explains why the plan
-// barely matters). 8 s simulated per run.
-TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.0 kg", "[integration][loop]") {
+// Ball limits, perfect state (docs/wbc.md "Ball limits"; 0.1 kg grids of both schemes after the
+// hold's swing-leg posture weight and the 1 rad torso-tilt limit): front, tpmpc survives every mass
+// up to 6.0 kg and fails from 6.1 kg, wbc-only survives up to 5.8 kg and fails from 5.9 kg (both by
+// stance_tipped / stance_slipped); side, tpmpc survives up to 2.25 kg, wbc-only up to 2.20 kg, both
+// fail from 2.35 kg. The window masses sit >= 0.35 kg inside both limits. 8 s simulated per run.
+TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.4 kg", "[integration][loop]") {
   for (stork::wbc::Scheme scheme : {stork::wbc::Scheme::kTpmpc, stork::wbc::Scheme::kWbcOnly}) {
     const stork::loop::LoopSummary ok = Ball(scheme, stork::sim::BallFrom::kFront, 5.2);
-    const stork::loop::LoopSummary bad = Ball(scheme, stork::sim::BallFrom::kFront, 6.0);
+    const stork::loop::LoopSummary bad = Ball(scheme, stork::sim::BallFrom::kFront, 6.4);
     INFO("survive: " << ok.ToJson() << "fail: " << bad.ToJson());
     CHECK(ok.impulse > 16.5);
     CHECK(ok.survived);
@@ -96,6 +93,29 @@ TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.0 kg", "[integrati
     CHECK(ok.recovery_time < 3.0);
     CHECK(!bad.survived);
     CHECK(bad.failure != "no_one_foot_stance");
+  }
+}
+
+// The paper's finding (section 4.2): in both directions a ball that wbc-only does not survive and
+// tpmpc does. The masses sit between the two limits above (front 5.8 < 5.9 <= 6.0 kg, side
+// 2.20 < 2.25 <= 2.25 kg): the margins are thin (docs/wbc.md), so this fails on any change that
+// takes TP-MPC's lead away, which is what it is for.
+TEST_CASE("the paper's finding: tpmpc survives a front 5.9 kg and a side 2.25 kg ball, wbc-only does not",
+          "[integration][loop]") {
+  struct Hit {
+    stork::sim::BallFrom from;
+    double mass;
+  };
+  for (const Hit& h : {Hit{stork::sim::BallFrom::kFront, 5.9}, Hit{stork::sim::BallFrom::kSide, 2.25}}) {
+    const stork::loop::LoopSummary mpc = Ball(stork::wbc::Scheme::kTpmpc, h.from, h.mass);
+    const stork::loop::LoopSummary only = Ball(stork::wbc::Scheme::kWbcOnly, h.from, h.mass);
+    INFO("tpmpc: " << mpc.ToJson() << "wbc-only: " << only.ToJson());
+    CHECK(mpc.survived);
+    CHECK(mpc.recovery_time > 0.0);
+    CHECK(!only.survived);
+    // A fall after the one-foot stance was reached, not a failure to stand.
+    CHECK(only.failure != "no_one_foot_stance");
+    CHECK(mpc.impulse == Approx(only.impulse).epsilon(0.01));
   }
 }
 

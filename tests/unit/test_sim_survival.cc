@@ -46,7 +46,7 @@ TEST_CASE("swing touchdown after lift-off is the named failure", "[unit][sim]") 
   m.Update(in);
   // A later torso tilt does not replace the first failure.
   in.time += 1e-3;
-  in.torso_tilt = 1.0;
+  in.torso_tilt = c.torso_tilt_limit + 0.1;
   m.Update(in);
   CHECK_FALSE(m.verdict().alive);
   CHECK(m.verdict().failure == FailureReason::kSwingTouchdown);

@@ -387,3 +387,52 @@ TEST_CASE("wbc resume decides on one foot only when kinematics and contacts agre
   wbc.Reset();
   CHECK(wbc.Resume(s, nullptr).phase == StandPhase::kHold);
 }
+
+TEST_CASE("the hold's swing-leg posture weight acts in the hold only; absent, it is the posture weight",
+          "[unit][wbc]") {
+  stork::wbc::WbcConfig cfg = Config();
+  cfg.weights.posture = 0.5;
+  stork::wbc::WbcConfig same = cfg, light = cfg;
+  same.weights.hold_swing_posture = cfg.weights.posture;  // cfg keeps the default -1: "= posture"
+  light.weights.hold_swing_posture = 0.01;
+  WholeBodyController a(cfg), b(same), c(light);
+  const FloatingBaseState s0 = Stance(a.model());
+  std::mt19937 rng(7);
+  const double hold = a.stand().hold_start_time();
+  int hold_ticks = 0, differing = 0;
+  for (double t = 0.0; t < hold + 0.3; t += 0.007) {
+    FloatingBaseState p = Perturbed(s0, rng, 0.3);
+    SetTime(p, t);
+    const auto& oa = a.Step(p);
+    const auto& ob = b.Step(p);
+    const auto& oc = c.Step(p);
+    REQUIRE(oa.phase == oc.phase);
+    bool differs = false;
+    for (int j = 0; j < 10; ++j) {
+      REQUIRE(oa.command.torque[j] == ob.command.torque[j]);  // bit for bit
+      if (oa.command.torque[j] != oc.command.torque[j]) differs = true;
+    }
+    if (oa.phase != StandPhase::kHold) {
+      REQUIRE_FALSE(differs);  // lift and before: the weight is not used
+    } else {
+      ++hold_ticks;
+      if (differs) ++differing;
+    }
+  }
+  REQUIRE(hold_ticks > 10);
+  CHECK(differing == hold_ticks);
+}
+
+TEST_CASE("wbc config: hold_swing_posture is read and must be positive", "[unit][wbc]") {
+  const std::string head = std::string("urdf: ") + STORK_URDF + "\n";
+  const auto ok = stork::wbc::LoadWbcConfigString(head + "weights: {hold_swing_posture: 0.05}\n",
+                                                  "wbc.yaml", "/");
+  CHECK(ok.weights.hold_swing_posture == 0.05);
+  CHECK(stork::wbc::LoadWbcConfigString(head, "wbc.yaml", "/").weights.hold_swing_posture < 0.0);
+  try {
+    (void)stork::wbc::LoadWbcConfigString(head + "weights: {hold_swing_posture: -0.1}\n", "wbc.yaml", "/");
+    FAIL("a negative weight was accepted");
+  } catch (const std::exception& e) {
+    CHECK(std::string(e.what()).find("weights.hold_swing_posture") != std::string::npos);
+  }
+}
