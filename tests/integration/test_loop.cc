@@ -76,11 +76,12 @@ stork::loop::LoopSummary Ball(stork::wbc::Scheme scheme, stork::sim::BallFrom fr
 }
 }  // namespace
 
-// Ball limits, perfect state (docs/wbc.md "Ball limits"; 0.1 kg grids of both schemes after the
-// hold's swing-leg posture weight and the 1 rad torso-tilt limit): front, tpmpc survives every mass
-// up to 6.0 kg and fails from 6.1 kg, wbc-only survives up to 5.8 kg and fails from 5.9 kg (both by
-// stance_tipped / stance_slipped); side, tpmpc survives up to 2.25 kg, wbc-only up to 2.20 kg, both
-// fail from 2.35 kg. The window masses sit >= 0.35 kg inside both limits. 8 s simulated per run.
+// Ball limits, perfect state (docs/wbc.md "Ball limits", grids after the hold's swing-leg posture
+// weight and the 1 rad torso-tilt limit): front, tpmpc survives every mass up to 6.025 kg and fails
+// from 6.05 kg; wbc-only survives up to 5.80 kg, then mixed (fails 5.825, survives 5.85-5.875 and
+// 5.906), fails every mass from 5.90 kg on a 0.025 kg grid; side, tpmpc survives up to 2.28 kg,
+// wbc-only up to 2.22 kg (0.01 kg grid); both fall by stance_tipped / stance_slipped. The window
+// masses sit >= 0.35 kg inside both limits. 8 s simulated per run.
 TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.4 kg", "[integration][loop]") {
   for (stork::wbc::Scheme scheme : {stork::wbc::Scheme::kTpmpc, stork::wbc::Scheme::kWbcOnly}) {
     const stork::loop::LoopSummary ok = Ball(scheme, stork::sim::BallFrom::kFront, 5.2);
@@ -97,16 +98,16 @@ TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.4 kg", "[integrati
 }
 
 // The paper's finding (section 4.2): in both directions a ball that wbc-only does not survive and
-// tpmpc does. The masses sit between the two limits above (front 5.8 < 5.9 <= 6.0 kg, side
-// 2.20 < 2.25 <= 2.25 kg): the margins are thin (docs/wbc.md), so this fails on any change that
-// takes TP-MPC's lead away, which is what it is for.
-TEST_CASE("the paper's finding: tpmpc survives a front 5.9 kg and a side 2.25 kg ball, wbc-only does not",
+// tpmpc does. The masses sit in the middle of the bands that only tpmpc survives (front
+// 5.925-6.025 kg, side 2.23-2.28 kg): the bands are thin (docs/wbc.md), so this fails on any change
+// that takes TP-MPC's lead away, which is what it is for.
+TEST_CASE("the paper's finding: tpmpc survives a front 5.975 kg and a side 2.25 kg ball, wbc-only does not",
           "[integration][loop]") {
   struct Hit {
     stork::sim::BallFrom from;
     double mass;
   };
-  for (const Hit& h : {Hit{stork::sim::BallFrom::kFront, 5.9}, Hit{stork::sim::BallFrom::kSide, 2.25}}) {
+  for (const Hit& h : {Hit{stork::sim::BallFrom::kFront, 5.975}, Hit{stork::sim::BallFrom::kSide, 2.25}}) {
     const stork::loop::LoopSummary mpc = Ball(stork::wbc::Scheme::kTpmpc, h.from, h.mass);
     const stork::loop::LoopSummary only = Ball(stork::wbc::Scheme::kWbcOnly, h.from, h.mass);
     INFO("tpmpc: " << mpc.ToJson() << "wbc-only: " << only.ToJson());
