@@ -24,8 +24,10 @@ Participant::Participant(const ParticipantOptions& options)
     throw std::runtime_error("no participant profile " + profile + " in the loaded QoS file");
   }
   const bool transport_override = ApplyTransportOverride(qos);
-  if (security.enabled || transport_override) {
-    // The profile's QoS plus the dds.sec.* properties / transports, nothing else (security.h).
+  const bool id_override = ApplyParticipantIdOverride(qos);
+  if (security.enabled || transport_override || id_override) {
+    // The profile's QoS plus the dds.sec.* properties / transports / participant id, nothing
+    // else (security.h).
     AddSecurityProperties(security, qos);
     participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos);
   } else {

@@ -116,6 +116,18 @@ bool ApplyTransportOverride(fdds::DomainParticipantQos& qos) {
   return true;
 }
 
+bool ApplyParticipantIdOverride(fdds::DomainParticipantQos& qos) {
+  const std::string v = Env("STORK_DDS_PARTICIPANT_ID");
+  if (v.empty()) return false;
+  const bool digits = v.size() <= 4 && v.find_first_not_of("0123456789") == std::string::npos;
+  const int id = digits ? std::stoi(v) : -1;
+  if (id < 0 || id > 1000) {
+    throw std::invalid_argument("STORK_DDS_PARTICIPANT_ID='" + v + "' (expected an integer 0..1000)");
+  }
+  qos.wire_protocol().participant_id = id;
+  return true;
+}
+
 fdds::DomainParticipantQos ParticipantQos(Mode mode, const std::string& process_name) {
   fdds::DomainParticipantQos qos;
   const std::string profile = ParticipantProfile(mode);
@@ -125,6 +137,7 @@ fdds::DomainParticipantQos ParticipantQos(Mode mode, const std::string& process_
   }
   AddSecurityProperties(ResolveSecurity(process_name), qos);
   ApplyTransportOverride(qos);
+  ApplyParticipantIdOverride(qos);
   return qos;
 }
 

@@ -169,12 +169,13 @@ std::set<std::string> DataSharingSegments() {
 }  // namespace
 
 
-// [!mayfail]: failed once in 11 runs on the development machine (in a full ctest run, the output
-// lost; 10 passes alone and in the binary's sequence, 6 of 6 by its author); the cause is not
-// identified yet, so it reports without failing CI until it is.
+// Was [!mayfail] after one failure in 11 runs: a restart that took 2.4 s to match its inputs, so
+// the robot put its swing foot down during the PD hold. The supervisor now gives a restarted service
+// a fresh DDS participant id (docs/realtime.md "Restart time"): 10 of 10 runs, restart matched in
+// 0.35-0.75 s.
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
           "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",
-          "[system][faults][!mayfail]") {
+          "[system][faults]") {
   const int domain = stork::test::TestDomainId(0);
   // The simulator's GroundTruth, recorded from before `up` (stork-bag, that topic only): the
   // robot's state after the restart is read from it, not from the controller's own view.

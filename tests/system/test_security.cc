@@ -331,6 +331,23 @@ TEST_CASE("security: STORK_SECURE selects the identity and the files, and refuse
   CHECK(stork::dds::ApplyTransportOverride(other));
   CHECK_FALSE(other.transport().use_builtin_transports);
   CHECK(other.transport().user_transports.size() == 1);
+  unsetenv("STORK_DDS_TRANSPORT");
+
+  // The supervisor's participant id for a restarted service.
+  unsetenv("STORK_DDS_PARTICIPANT_ID");
+  eprosima::fastdds::dds::DomainParticipantQos ids;
+  const int auto_id = ids.wire_protocol().participant_id;
+  CHECK_FALSE(stork::dds::ApplyParticipantIdOverride(ids));
+  CHECK(ids.wire_protocol().participant_id == auto_id);
+  for (const char* bad : {"x", "12abc", "-1", "1001", "1e3", " 7"}) {
+    setenv("STORK_DDS_PARTICIPANT_ID", bad, 1);
+    CHECK_THROWS_WITH(stork::dds::ApplyParticipantIdOverride(ids), Catch::Contains("STORK_DDS_PARTICIPANT_ID"));
+  }
+  CHECK(ids.wire_protocol().participant_id == auto_id);
+  setenv("STORK_DDS_PARTICIPANT_ID", "112", 1);
+  CHECK(stork::dds::ApplyParticipantIdOverride(ids));
+  CHECK(ids.wire_protocol().participant_id == 112);
+  unsetenv("STORK_DDS_PARTICIPANT_ID");
 }
 
 TEST_CASE("security: security init is idempotent and refuses to overwrite a partial PKI",
