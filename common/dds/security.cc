@@ -119,10 +119,12 @@ bool ApplyTransportOverride(fdds::DomainParticipantQos& qos) {
 bool ApplyParticipantIdOverride(fdds::DomainParticipantQos& qos) {
   const std::string v = Env("STORK_DDS_PARTICIPANT_ID");
   if (v.empty()) return false;
-  const bool digits = v.size() <= 4 && v.find_first_not_of("0123456789") == std::string::npos;
+  // Fast DDS's default ports (7400 + 250 domain + 10/11 + 2 id) keep ids <= 119 in the domain's
+  // block; a larger id would take another domain's ports.
+  const bool digits = v.size() <= 3 && v.find_first_not_of("0123456789") == std::string::npos;
   const int id = digits ? std::stoi(v) : -1;
-  if (id < 0 || id > 1000) {
-    throw std::invalid_argument("STORK_DDS_PARTICIPANT_ID='" + v + "' (expected an integer 0..1000)");
+  if (id < 0 || id > 119) {
+    throw std::invalid_argument("STORK_DDS_PARTICIPANT_ID='" + v + "' (expected an integer 0..119)");
   }
   qos.wire_protocol().participant_id = id;
   return true;

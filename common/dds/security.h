@@ -41,7 +41,7 @@ void AddSecurityProperties(const SecurityConfig& config,
 bool ApplyTransportOverride(eprosima::fastdds::dds::DomainParticipantQos& qos);
 
 /// Participant id override, $STORK_DDS_PARTICIPANT_ID: unset/empty keeps Fast DDS's choice (the
-/// lowest id whose ports are free). An integer 0..1000 fixes it (and so the participant's UDP and
+/// lowest id whose ports are free). An integer 0..119 fixes it (and so the participant's UDP and
 /// SHM port numbers): the supervisor gives a restarted service a fresh id, so that its peers do not
 /// take it for the dead one whose ports it would otherwise reuse (docs/realtime.md "Restart time").
 /// Anything else throws std::invalid_argument naming the variable. Returns whether `qos` changed.

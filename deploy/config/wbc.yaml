@@ -29,7 +29,7 @@ weights:                       # diagonal Q_i of (62) inside a level [-]
   swing_orientation: 0.3       # level 3, swing foot orientation
   wrench: 0.003                # level 3, contact wrench (76)-(77) [per N]
   posture: 0.5                 # tuned (default 0.05): level 3, joint posture
-  hold_swing_posture: 0.05     # tuned (default: = posture): level 3, hold, joint posture of the swing leg only; 0.5 pulled the leg back to its hold posture and cancelled most of the TP-MPC swing plan (docs/wbc.md "Ball limits")
+  hold_swing_posture: 0.05     # tuned (default: = posture): level 3, hold, joint posture of the swing leg only; 0.5 pulled the leg back to its hold posture and cancelled most of the TP-MPC swing plan (docs/wbc.md "Ball limits, session 5")
 
 contact:
   sole_length: 0.22            # along x of the foot frame [m]

@@ -154,8 +154,8 @@ def write_report(out, summary, figures):
                  f"{fmt(lim['max_survivable_impulse_Ns'])} | {lim['bracket_kg'][0]:.3f}-{lim['bracket_kg'][1]:.3f} | "
                  f"{paper_lim[(lim['scheme'], lim['direction'])]} |")
     L.append("\nThe bisection assumes survival is monotonic in the mass; each step is one full run.\n")
-    L.append("Earlier in-process limits (`stork-loop --bisect-*`, tolerance 0.2-0.5 kg, docs/wbc.md), measured "
-             "before the simulator's bristle friction and symplectic-Euler integrator (commit 5e6566c): front "
+    L.append("In-process limits of docs/wbc.md \"Ball limits, session 5\" (`stork-loop --bisect-*`, "
+             "tolerance 0.05 kg front, 0.03 kg side, perfect state): front "
              + ", ".join(f"{s} {REFERENCE_LIMITS[(s, 'front')]:.2f} kg" for s in SCHEMES) + "; side "
              + ", ".join(f"{s} {REFERENCE_LIMITS[(s, 'side')]:.2f} kg" for s in SCHEMES) + ".\n")
     L.append("## Capture-point bound of an ankle-only strategy\n")

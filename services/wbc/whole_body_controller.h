@@ -128,6 +128,7 @@ class WholeBodyController {
   const Eigen::MatrixXd& task_matrix(int level) const { return A_[level]; }
   const Eigen::VectorXd& task_vector(int level) const { return b_[level]; }
   int task_rows(int level) const { return m_[level]; }
+  const Eigen::VectorXd& task_weights(int level) const { return w_[level]; }
   const Eigen::MatrixXd& ineq_matrix(int level) const { return C_[level]; }
   const Eigen::VectorXd& ineq_lower(int level) const { return l_[level]; }
   const Eigen::VectorXd& ineq_upper(int level) const { return u_[level]; }

@@ -79,9 +79,10 @@ stork::loop::LoopSummary Ball(stork::wbc::Scheme scheme, stork::sim::BallFrom fr
 // Ball limits, perfect state (docs/wbc.md "Ball limits", grids after the hold's swing-leg posture
 // weight and the 1 rad torso-tilt limit): front, tpmpc survives every mass up to 6.025 kg and fails
 // from 6.05 kg; wbc-only survives up to 5.80 kg, then mixed (fails 5.825, survives 5.85-5.875 and
-// 5.906), fails every mass from 5.90 kg on a 0.025 kg grid; side, tpmpc survives up to 2.28 kg,
-// wbc-only up to 2.22 kg (0.01 kg grid); both fall by stance_tipped / stance_slipped. The window
-// masses sit >= 0.35 kg inside both limits. 8 s simulated per run.
+// 5.906), fails every mass from 5.90 kg on a 0.025 kg grid; side, tpmpc survives up to 2.28 kg
+// (0.01 kg grid; 2.29 fails, a bisection found 2.291 surviving: the edge is not sharp), wbc-only up
+// to 2.22 kg; both fall by stance_tipped / stance_slipped. The window masses sit >= 0.3 kg inside
+// both limits. 8 s simulated per run.
 TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.4 kg", "[integration][loop]") {
   for (stork::wbc::Scheme scheme : {stork::wbc::Scheme::kTpmpc, stork::wbc::Scheme::kWbcOnly}) {
     const stork::loop::LoopSummary ok = Ball(scheme, stork::sim::BallFrom::kFront, 5.2);
@@ -93,7 +94,9 @@ TEST_CASE("front ball: both schemes survive 5.2 kg and fail 6.4 kg", "[integrati
     CHECK(ok.recovery_time > 0.0);
     CHECK(ok.recovery_time < 3.0);
     CHECK(!bad.survived);
-    CHECK(bad.failure != "no_one_foot_stance");
+    // A fall after the hit, from the one-foot stance.
+    CHECK(bad.one_foot_time >= 0.0);
+    CHECK(bad.failure_time > bad.contact_time);
   }
 }
 
@@ -114,8 +117,10 @@ TEST_CASE("the paper's finding: tpmpc survives a front 5.975 kg and a side 2.25 
     CHECK(mpc.survived);
     CHECK(mpc.recovery_time > 0.0);
     CHECK(!only.survived);
-    // A fall after the one-foot stance was reached, not a failure to stand.
-    CHECK(only.failure != "no_one_foot_stance");
+    // A fall after the hit, from the one-foot stance, not a failure to stand.
+    CHECK(only.one_foot_time >= 0.0);
+    CHECK(only.contact_time > 0.0);
+    CHECK(only.failure_time > only.contact_time);
     CHECK(mpc.impulse == Approx(only.impulse).epsilon(0.01));
   }
 }
@@ -129,7 +134,9 @@ TEST_CASE("side ball: both schemes survive 1.9 kg and fail 2.6 kg", "[integratio
     CHECK(ok.survived);
     CHECK(ok.recovery_time > 0.0);
     CHECK(!bad.survived);
-    CHECK(bad.failure != "no_one_foot_stance");
+    // A fall after the hit, from the one-foot stance.
+    CHECK(bad.one_foot_time >= 0.0);
+    CHECK(bad.failure_time > bad.contact_time);
   }
 }
 

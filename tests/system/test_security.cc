@@ -339,14 +339,14 @@ TEST_CASE("security: STORK_SECURE selects the identity and the files, and refuse
   const int auto_id = ids.wire_protocol().participant_id;
   CHECK_FALSE(stork::dds::ApplyParticipantIdOverride(ids));
   CHECK(ids.wire_protocol().participant_id == auto_id);
-  for (const char* bad : {"x", "12abc", "-1", "1001", "1e3", " 7"}) {
+  for (const char* bad : {"x", "12abc", "-1", "120", "1001", "1e3", " 7"}) {
     setenv("STORK_DDS_PARTICIPANT_ID", bad, 1);
     CHECK_THROWS_WITH(stork::dds::ApplyParticipantIdOverride(ids), Catch::Contains("STORK_DDS_PARTICIPANT_ID"));
   }
   CHECK(ids.wire_protocol().participant_id == auto_id);
-  setenv("STORK_DDS_PARTICIPANT_ID", "112", 1);
+  setenv("STORK_DDS_PARTICIPANT_ID", "119", 1);
   CHECK(stork::dds::ApplyParticipantIdOverride(ids));
-  CHECK(ids.wire_protocol().participant_id == 112);
+  CHECK(ids.wire_protocol().participant_id == 119);
   unsetenv("STORK_DDS_PARTICIPANT_ID");
 }
 

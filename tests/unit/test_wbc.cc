@@ -417,6 +417,15 @@ TEST_CASE("the hold's swing-leg posture weight acts in the hold only; absent, it
     } else {
       ++hold_ticks;
       if (differs) ++differing;
+      // The posture rows are level 3's last ten, in joint order (left 0-4, right 5-9): the swing
+      // leg's carry the hold weight, the stance leg's keep `posture`.
+      const int n = c.task_rows(2);
+      const Eigen::VectorXd w = c.task_weights(2).segment(n - 10, 10);
+      const int sw = static_cast<int>(c.stand().swing());
+      for (int j = 0; j < 10; ++j) {
+        INFO("joint " << j << ", swing leg " << sw);
+        CHECK(w[j] == (j / 5 == sw ? light.weights.hold_swing_posture : cfg.weights.posture));
+      }
     }
   }
   REQUIRE(hold_ticks > 10);
