@@ -4,8 +4,8 @@
 # ball under both schemes, records everything with stork-bag, and writes a report with a results
 # table and plots. Prints where the report is. Masses: 4.5 kg, which both schemes survive, and
 # 6 kg, which TP-MPC survives and WBC-only does not (the paper's finding; on this robot the margin is
-# thin: with the Kalman filter tpmpc survives up to 6.0 kg, wbc-only up to 5.95 kg, docs/wbc.md
-# "Ball limits, session 5"; 6 kg sits at TP-MPC's Kalman-filter edge, the demo is deterministic).
+# thin: with the Kalman filter tpmpc survives up to 6.01 kg, wbc-only up to 5.99 kg, docs/wbc.md
+# "Ball limits, session 5"; 6 kg is inside that 0.02 kg band; lockstep makes the run deterministic).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
