@@ -120,6 +120,28 @@ struct Services {
   std::unique_ptr<ChildProcess> estimator, planner, wbc;
 };
 
+/// The longest of the simulator's safe-mode episodes in its output ("safe mode at tick A ..."
+/// followed by "safe mode ended at tick B"), in ticks; 0 without one.
+long LongestSafeModeEpisode(const std::string& out) {
+  static const std::regex start(R"(safe mode at tick (\d+))"), end(R"(safe mode ended at tick (\d+))");
+  long longest = 0, begin = -1;
+  for (std::size_t pos = 0; pos < out.size();) {
+    std::smatch a, b;
+    const std::string rest = out.substr(pos);
+    const bool has_a = std::regex_search(rest, a, start), has_b = std::regex_search(rest, b, end);
+    if (!has_a && !has_b) break;
+    if (has_a && (!has_b || a.position(0) < b.position(0))) {
+      begin = std::stol(a[1]);
+      pos += static_cast<std::size_t>(a.position(0) + a.length(0));
+    } else {
+      if (begin >= 0) longest = std::max(longest, std::stol(b[1]) - begin);
+      begin = -1;
+      pos += static_cast<std::size_t>(b.position(0) + b.length(0));
+    }
+  }
+  return longest;
+}
+
 /// stork-sim in realtime for `duration` s under `deploy/stork up`'s realtime scheduling.
 std::unique_ptr<ChildProcess> StartRealtimeSim(int domain, double duration, const std::string& logs) {
   const RtCommand sc = Rt(STORK_SIM_EXE,
@@ -443,8 +465,13 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
   const Eigen::Vector2d offset(wcfg.stand.com_offset.x(), -side * wcfg.stand.com_offset.y());
   int n = 0;
   for (const std::string scheme : {"tpmpc", "wbc-only"}) {
-    INFO("scheme " << scheme);
-    const int domain = stork::test::TestDomainId(2 + n++);
+   const int domain = stork::test::TestDomainId(2 + n++);
+   // One retry, only for a run in which the machine stopped the controllers for >= 20 ticks (the
+   // simulator's longest safe-mode episode): this VM's host stalls vCPUs for up to ~50 ms
+   // (docs/realtime.md "Interference"), and a 30 ms gap in the lift lets the swing foot down. A run
+   // that fails without such a gap, or fails twice, fails the test.
+   for (int attempt = 1; attempt <= 2; ++attempt) {
+    INFO("scheme " << scheme << ", attempt " << attempt);
     setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
     const std::string logs = stork::test::TestLogDir() + "/stack_stance_" + scheme;
     const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
@@ -516,6 +543,17 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
                 out.substr(out.find("stale command ticks"), out.find('\n', out.find("stale command ticks")) -
                                                                  out.find("stale command ticks")).c_str());
     std::fflush(stdout);
+    const bool ok = lifted && holding && 1e-3 * static_cast<double>(lift_tick) <= 5.0 && hold_s >= 30.0 &&
+                    static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0) && max_error <= 0.005 &&
+                    out.find("verdict               alive") != std::string::npos &&
+                    out.find(" standing\n") != std::string::npos;
+    const long gap = LongestSafeModeEpisode(out);
+    if (!ok && attempt == 1 && gap >= 20) {
+      std::printf("realtime stance, %s: attempt 1 failed after a %ld-tick command gap (a stall of the "
+                  "machine); retrying once\n", scheme.c_str(), gap);
+      std::fflush(stdout);
+      continue;
+    }
     REQUIRE(lifted);
     REQUIRE(holding);
     CHECK(1e-3 * static_cast<double>(lift_tick) <= 5.0);
@@ -526,5 +564,7 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
     CHECK(max_error <= 0.005);
     CHECK(out.find("verdict               alive") != std::string::npos);
     CHECK(out.find(" standing\n") != std::string::npos);
+    break;
+   }
   }
 }
