@@ -171,8 +171,8 @@ std::set<std::string> DataSharingSegments() {
 
 // [!mayfail]: a restart that is slow to match its inputs leaves the robot in the simulator's PD
 // hold long enough to fall. The supervisor's fresh DDS participant id (docs/realtime.md "Restart
-// time") made restarts matched in 0.35-0.75 s in 12 of 13 runs (was 1.4-2.4 s), but one run
-// still took 2.2 s - it matched only after the dead participant's 2 s lease ran out - and fell.
+// time") made restarts fast in 12 of 13 runs (the 10 timed: matched in 0.35-0.75 s, was 1.4-2.4 s),
+// but one run still took 2.2 s - it matched only after the dead participant's 2 s lease ran out - and fell.
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
           "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",
           "[system][faults][!mayfail]") {

@@ -123,20 +123,15 @@ struct Services {
 /// The longest of the simulator's safe-mode episodes in its output ("safe mode at tick A ..."
 /// followed by "safe mode ended at tick B"), in ticks; 0 without one.
 long LongestSafeModeEpisode(const std::string& out) {
-  static const std::regex start(R"(safe mode at tick (\d+))"), end(R"(safe mode ended at tick (\d+))");
+  static const std::regex event(R"(safe mode (ended )?at tick (\d+))");
   long longest = 0, begin = -1;
-  for (std::size_t pos = 0; pos < out.size();) {
-    std::smatch a, b;
-    const std::string rest = out.substr(pos);
-    const bool has_a = std::regex_search(rest, a, start), has_b = std::regex_search(rest, b, end);
-    if (!has_a && !has_b) break;
-    if (has_a && (!has_b || a.position(0) < b.position(0))) {
-      begin = std::stol(a[1]);
-      pos += static_cast<std::size_t>(a.position(0) + a.length(0));
-    } else {
-      if (begin >= 0) longest = std::max(longest, std::stol(b[1]) - begin);
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), event); it != std::sregex_iterator(); ++it) {
+    const long tick = std::stol((*it)[2]);
+    if (!(*it)[1].matched) {
+      begin = tick;
+    } else if (begin >= 0) {
+      longest = std::max(longest, tick - begin);
       begin = -1;
-      pos += static_cast<std::size_t>(b.position(0) + b.length(0));
     }
   }
   return longest;
@@ -465,106 +460,107 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
   const Eigen::Vector2d offset(wcfg.stand.com_offset.x(), -side * wcfg.stand.com_offset.y());
   int n = 0;
   for (const std::string scheme : {"tpmpc", "wbc-only"}) {
-   const int domain = stork::test::TestDomainId(2 + n++);
-   // One retry, only for a run in which the machine stopped the controllers for >= 20 ticks (the
-   // simulator's longest safe-mode episode): this VM's host stalls vCPUs for up to ~50 ms
-   // (docs/realtime.md "Interference"), and a 30 ms gap in the lift lets the swing foot down. A run
-   // that fails without such a gap, or fails twice, fails the test.
-   for (int attempt = 1; attempt <= 2; ++attempt) {
-    INFO("scheme " << scheme << ", attempt " << attempt);
-    setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
-    const std::string logs = stork::test::TestLogDir() + "/stack_stance_" + scheme;
-    const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
-    stork::dds::ParticipantOptions po;
-    po.mode = stork::dds::Mode::kRealtime;
-    stork::dds::Participant participant(po);
-    stork::dds::Reader<stork::msg::GroundTruth> truth(participant);
-    stork::dds::Reader<stork::msg::WbcDiagnostics> diag(participant);
-    Services services(domain, "realtime", logs, planner_cfg, true, scheme);
-    std::this_thread::sleep_for(1000ms);  // the services build their models first
-    const std::unique_ptr<ChildProcess> sim_process = StartRealtimeSim(domain, kDuration, logs);
-    ChildProcess& sim = *sim_process;
+    const int domain = stork::test::TestDomainId(2 + n++);
+    // One retry, only for a run in which the machine stopped the controllers for >= 20 ticks (the
+    // simulator's longest safe-mode episode): this VM's host stalls vCPUs for up to ~50 ms
+    // (docs/realtime.md "Interference"), and a 30 ms gap in the lift lets the swing foot down. A run
+    // that fails without such a gap, or fails twice, fails the test.
+    for (int attempt = 1; attempt <= 2; ++attempt) {
+      INFO("scheme " << scheme << ", attempt " << attempt);
+      setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
+      const std::string logs = stork::test::TestLogDir() + "/stack_stance_" + scheme;
+      const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
+      stork::dds::ParticipantOptions po;
+      po.mode = stork::dds::Mode::kRealtime;
+      stork::dds::Participant participant(po);
+      stork::dds::Reader<stork::msg::GroundTruth> truth(participant);
+      stork::dds::Reader<stork::msg::WbcDiagnostics> diag(participant);
+      Services services(domain, "realtime", logs, planner_cfg, true, scheme);
+      std::this_thread::sleep_for(1000ms);  // the services build their models first
+      const std::unique_ptr<ChildProcess> sim_process = StartRealtimeSim(domain, kDuration, logs);
+      ChildProcess& sim = *sim_process;
 
-    std::uint64_t lift_tick = 0, hold_tick = 0, last_tick = 0, used = 0;
-    bool lifted = false, holding = false;
-    double max_error = 0.0;
-    std::vector<stork::msg::GroundTruth> pending;  // truth samples before the hold is known
-    stork::msg::GroundTruth g;
-    stork::msg::WbcDiagnostics d;
-    const auto error_of = [&](const stork::msg::GroundTruth& s) {
-      const auto& pf = s.foot_position()[static_cast<std::size_t>(st)];
-      const auto& qf = s.foot_orientation()[static_cast<std::size_t>(st)];
-      const Eigen::Quaterniond q_WF(qf.w(), qf.x(), qf.y(), qf.z());
-      const Eigen::Vector3d p_sole = Eigen::Vector3d(pf.x(), pf.y(), pf.z()) + q_WF * sole_F;
-      Eigen::Vector3d heading = q_WF * Eigen::Vector3d::UnitX();
-      const double yaw = std::atan2(heading.y(), heading.x());
-      const Eigen::Vector2d target = Eigen::Rotation2Dd(yaw) * offset;
-      const Eigen::Vector2d rel(s.com_position().x() - p_sole.x(), s.com_position().y() - p_sole.y());
-      return (rel - target).norm();
-    };
-    const auto deadline = std::chrono::steady_clock::now() + 120s;
-    while (std::chrono::steady_clock::now() < deadline) {
-      while (diag.Take(d)) {
-        if (!holding && d.phase() == stork::msg::PHASE_ONE_FOOT) {
-          holding = true;
-          hold_tick = d.header().tick();
+      std::uint64_t lift_tick = 0, hold_tick = 0, last_tick = 0, used = 0;
+      bool lifted = false, holding = false;
+      double max_error = 0.0;
+      std::vector<stork::msg::GroundTruth> pending;  // truth samples before the hold is known
+      stork::msg::GroundTruth g;
+      stork::msg::WbcDiagnostics d;
+      const auto error_of = [&](const stork::msg::GroundTruth& s) {
+        const auto& pf = s.foot_position()[static_cast<std::size_t>(st)];
+        const auto& qf = s.foot_orientation()[static_cast<std::size_t>(st)];
+        const Eigen::Quaterniond q_WF(qf.w(), qf.x(), qf.y(), qf.z());
+        const Eigen::Vector3d p_sole = Eigen::Vector3d(pf.x(), pf.y(), pf.z()) + q_WF * sole_F;
+        Eigen::Vector3d heading = q_WF * Eigen::Vector3d::UnitX();
+        const double yaw = std::atan2(heading.y(), heading.x());
+        const Eigen::Vector2d target = Eigen::Rotation2Dd(yaw) * offset;
+        const Eigen::Vector2d rel(s.com_position().x() - p_sole.x(), s.com_position().y() - p_sole.y());
+        return (rel - target).norm();
+      };
+      const auto deadline = std::chrono::steady_clock::now() + 120s;
+      while (std::chrono::steady_clock::now() < deadline) {
+        while (diag.Take(d)) {
+          if (!holding && d.phase() == stork::msg::PHASE_ONE_FOOT) {
+            holding = true;
+            hold_tick = d.header().tick();
+          }
         }
-      }
-      bool got = truth.WaitTake(g, 50ms);
-      for (bool more = got; more; more = truth.Take(g)) {
-        got = true;
-        last_tick = std::max<std::uint64_t>(last_tick, g.header().tick());
-        if (!lifted && g.one_foot_phase()) {
-          lifted = true;
-          lift_tick = g.header().tick();
+        bool got = truth.WaitTake(g, 50ms);
+        for (bool more = got; more; more = truth.Take(g)) {
+          got = true;
+          last_tick = std::max<std::uint64_t>(last_tick, g.header().tick());
+          if (!lifted && g.one_foot_phase()) {
+            lifted = true;
+            lift_tick = g.header().tick();
+          }
+          if (lifted) pending.push_back(g);
         }
-        if (lifted) pending.push_back(g);
-      }
-      if (holding) {
-        for (const auto& s : pending) {
-          if (s.header().tick() < hold_tick + 1000) continue;
-          max_error = std::max(max_error, error_of(s));
-          ++used;
+        if (holding) {
+          for (const auto& s : pending) {
+            if (s.header().tick() < hold_tick + 1000) continue;
+            max_error = std::max(max_error, error_of(s));
+            ++used;
+          }
+          pending.clear();
         }
-        pending.clear();
+        if (!got && !sim.running()) break;
       }
-      if (!got && !sim.running()) break;
-    }
-    const int sim_rc = EndRealtimeRun(sim, services, 5000ms);
-    const std::string out = sim.Stdout();
-    INFO("sim:\n" << out << sim.Stderr().substr(0, 3000));
-    INFO(services.Logs());
-    REQUIRE(sim_rc == 0);
-    const double hold_s = 1e-3 * static_cast<double>(last_tick - hold_tick);
-    std::printf("realtime stance, %s: one foot at %.3f s, hold from %.3f s for %.1f s, max |CoM error| "
-                "%.2f mm over %llu GroundTruth samples; %s\n",
-                scheme.c_str(), 1e-3 * static_cast<double>(lift_tick), 1e-3 * static_cast<double>(hold_tick),
-                hold_s, 1e3 * max_error, static_cast<unsigned long long>(used),
-                out.substr(out.find("stale command ticks"), out.find('\n', out.find("stale command ticks")) -
-                                                                 out.find("stale command ticks")).c_str());
-    std::fflush(stdout);
-    const bool ok = lifted && holding && 1e-3 * static_cast<double>(lift_tick) <= 5.0 && hold_s >= 30.0 &&
-                    static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0) && max_error <= 0.005 &&
-                    out.find("verdict               alive") != std::string::npos &&
-                    out.find(" standing\n") != std::string::npos;
-    const long gap = LongestSafeModeEpisode(out);
-    if (!ok && attempt == 1 && gap >= 20) {
-      std::printf("realtime stance, %s: attempt 1 failed after a %ld-tick command gap (a stall of the "
-                  "machine); retrying once\n", scheme.c_str(), gap);
+      const int sim_rc = EndRealtimeRun(sim, services, 5000ms);
+      const std::string out = sim.Stdout();
+      INFO("sim:\n" << out << sim.Stderr().substr(0, 3000));
+      INFO(services.Logs());
+      REQUIRE(sim_rc == 0);
+      const double hold_s = 1e-3 * static_cast<double>(last_tick - hold_tick);
+      const std::size_t stale_at = out.find("stale command ticks");
+      std::printf("realtime stance, %s: one foot at %.3f s, hold from %.3f s for %.1f s, max |CoM error| "
+                  "%.2f mm over %llu GroundTruth samples; %s\n",
+                  scheme.c_str(), 1e-3 * static_cast<double>(lift_tick),
+                  1e-3 * static_cast<double>(hold_tick), hold_s, 1e3 * max_error,
+                  static_cast<unsigned long long>(used),
+                  out.substr(stale_at, out.find('\n', stale_at) - stale_at).c_str());
       std::fflush(stdout);
-      continue;
+      const bool ok = lifted && holding && 1e-3 * static_cast<double>(lift_tick) <= 5.0 && hold_s >= 30.0 &&
+                      static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0) && max_error <= 0.005 &&
+                      out.find("verdict               alive") != std::string::npos &&
+                      out.find(" standing\n") != std::string::npos;
+      const long gap = LongestSafeModeEpisode(out);
+      if (!ok && attempt == 1 && gap >= 20) {
+        std::printf("realtime stance, %s: attempt 1 failed after a %ld-tick command gap (a stall of the "
+                    "machine); retrying once\n", scheme.c_str(), gap);
+        std::fflush(stdout);
+        continue;
+      }
+      REQUIRE(lifted);
+      REQUIRE(holding);
+      CHECK(1e-3 * static_cast<double>(lift_tick) <= 5.0);
+      CHECK(hold_s >= 30.0);
+      // Enough of the hold reached this normal-priority reader to see it: a realtime reader keeps
+      // only the newest sample, so under load it skips some (13,000 of 31,000 at load 12).
+      CHECK(static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0));
+      CHECK(max_error <= 0.005);
+      CHECK(out.find("verdict               alive") != std::string::npos);
+      CHECK(out.find(" standing\n") != std::string::npos);
+      break;
     }
-    REQUIRE(lifted);
-    REQUIRE(holding);
-    CHECK(1e-3 * static_cast<double>(lift_tick) <= 5.0);
-    CHECK(hold_s >= 30.0);
-    // Enough of the hold reached this normal-priority reader to see it: a realtime reader keeps
-    // only the newest sample, so under load it skips some (13,000 of 31,000 at load 12).
-    CHECK(static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0));
-    CHECK(max_error <= 0.005);
-    CHECK(out.find("verdict               alive") != std::string::npos);
-    CHECK(out.find(" standing\n") != std::string::npos);
-    break;
-   }
   }
 }
