@@ -20,6 +20,7 @@ add_library(stork_sim_core STATIC
   contact_forces.cc
   integrator.cc
   survival.cc
+  safe_mode.cc
   simulator.cc)
 target_include_directories(stork_sim_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(stork_sim_core

@@ -32,6 +32,7 @@
 #include "log/cli.h"
 #include "log/log.h"
 #include "rt/realtime.h"
+#include "sim/safe_mode.h"
 #include "sim/sim_conversions.h"
 #include "sim/simulator.h"
 
@@ -60,9 +61,8 @@ struct RuntimeConfig {
   int realtime_max_age_ticks = 3;       ///< realtime: oldest command tick still applied (ZOH) [ticks]
   int realtime_warmup_ticks = 100;      ///< realtime: first ticks run lockstep-like (see Warmup) [ticks]
   std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
-  /// realtime safe mode when no usable command arrives: false = PD hold of the joint angles at
-  /// its start (sim.yaml stance kp/kd), true = the core's joint damping
-  bool safe_mode_damping = false;
+  /// realtime safe mode when no usable command arrives (docs/realtime.md "Safe mode").
+  stork::sim::SafeMode safe_mode = stork::sim::SafeMode::kFeedforwardHold;
 };
 
 void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
@@ -78,12 +78,9 @@ void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
   root.Get("realtime_warmup_ticks", rt.realtime_warmup_ticks, stork::config::InRange(1, 100000));
   root.Get("qos_file", rt.qos_file);
-  std::string safe = rt.safe_mode_damping ? "damping" : "hold";
+  std::string safe = stork::sim::ToString(rt.safe_mode);
   root.Get("safe_mode", safe);
-  if (safe != "hold" && safe != "damping") {
-    throw std::runtime_error(path + ": safe_mode must be hold or damping, got '" + safe + "'");
-  }
-  rt.safe_mode_damping = safe == "damping";
+  rt.safe_mode = stork::sim::ParseSafeMode(safe, path);
   if (!rt.qos_file.empty()) rt.qos_file = root.ResolvePath(rt.qos_file);
 }
 
@@ -481,20 +478,34 @@ class SimProcess {
   }
 
   /// Safe-mode torque of this tick: a PD hold of the joint angles measured when the safe mode
-  /// began (sim.yaml stance kp/kd, the gains that settle the robot), or joint damping.
+  /// began (sim.yaml stance kp/kd, the gains that settle the robot), with the last applied
+  /// command's torques on top (feedforward_hold), or joint damping. The simulator clamps the sum
+  /// to the URDF effort limits.
   void ApplySafeMode(std::uint64_t k) {
-    if (rt_.safe_mode_damping) {
-      sim_.ApplyFallback();
+    using stork::sim::SafeMode;
+    if (rt_.safe_mode == SafeMode::kDamping) {
+      sim_.ApplyFallback();  // the core's damping, on the true joint rates
       return;
     }
     const stork::SensorSample& s = sim_.Sense();
-    const auto& st = sim_.config().stance;
-    for (int j = 0; j < stork::kNumJoints; ++j) {
-      safe_tau_[static_cast<std::size_t>(j)] =
-          st.kp * (safe_q_[j] - s.joint_position[j]) - st.kd * s.joint_velocity[j];
-    }
+    const auto& cfg = sim_.config();
+    const stork::sim::SafeModeGains gains{cfg.stance.kp, cfg.stance.kd, cfg.command.fallback_damping};
+    const stork::JointVector tau = stork::sim::SafeModeTorque(
+        rt_.safe_mode, gains, safe_q_, s.joint_position, s.joint_velocity,
+        have_applied_tau_ ? &applied_tau_ : nullptr);
+    for (int j = 0; j < stork::kNumJoints; ++j) safe_tau_[static_cast<std::size_t>(j)] = tau[j];
     const auto r = sim_.ApplyCommand(k, safe_tau_.data(), safe_tau_.size());
     if (!r.accepted()) sim_.ApplyFallback();
+  }
+
+  const char* SafeModeDescription() const {
+    using stork::sim::SafeMode;
+    switch (rt_.safe_mode) {
+      case SafeMode::kFeedforwardHold: return "PD hold of the current joint angles + the last command's torques";
+      case SafeMode::kHold: return "PD hold of the current joint angles";
+      case SafeMode::kDamping: return "joint damping";
+    }
+    return "?";
   }
 
   /// Realtime: 1 kHz slots on absolute CLOCK_MONOTONIC deadlines. Slot k: take the newest command
@@ -549,6 +560,13 @@ class SimProcess {
           spdlog::warn("tick {}: command for tick {} rejected: {}", k, hold_tick, r.message);
         }
         if (applied && hold_tick != k) ++counters_.held_ticks;
+        if (applied) {
+          const stork::JointVector& lim = sim_.effort_limits();  // as applied: clipped
+          for (int j = 0; j < stork::kNumJoints; ++j) {
+            applied_tau_[j] = std::clamp(hold_.torque()[static_cast<std::size_t>(j)], -lim[j], lim[j]);
+          }
+          have_applied_tau_ = true;
+        }
       }
       if (applied && in_safe) {
         in_safe = false;
@@ -564,7 +582,7 @@ class SimProcess {
           counters_.max_safe_detect_ticks = std::max(counters_.max_safe_detect_ticks, lag);
           spdlog::warn("safe mode at tick {} ({}): last command of tick {} ({} ticks ago, arrived "
                        "{:.1f} ms ago)",
-                       k, rt_.safe_mode_damping ? "joint damping" : "PD hold of the current joint angles",
+                       k, SafeModeDescription(),
                        hold_tick, lag, 1e-6 * static_cast<double>(now - hold_arrival_ns));
         } else if (!in_safe) {
           in_safe = true;  // no command yet (cannot happen after AwaitFirstCommand)
@@ -647,7 +665,7 @@ class SimProcess {
                   "after the last command\n",
                   static_cast<unsigned long long>(c.safe_episodes),
                   static_cast<unsigned long long>(c.missing_ticks),
-                  rt_.safe_mode_damping ? "joint damping" : "PD hold",
+                  stork::sim::ToString(rt_.safe_mode),
                   static_cast<unsigned long long>(c.max_safe_detect_ticks));
       std::printf("  unusable commands     %llu (older than %d ticks or from the future when taken)\n",
                   static_cast<unsigned long long>(c.unusable_commands), rt_.realtime_max_age_ticks);
@@ -712,6 +730,8 @@ class SimProcess {
   std::uint64_t minute_samples_ = 0, minute_stale0_ = 0, minute_overruns0_ = 0, minutes_ = 0;
   stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
   std::array<double, stork::kNumJoints> safe_tau_{};
+  stork::JointVector applied_tau_ = stork::JointVector::Zero();  ///< last applied command, clipped [N m]
+  bool have_applied_tau_ = false;
   std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]
   stork::msg::Disturbance disturbance_msg_;
   stork::msg::DisturbanceReport report_msg_;
@@ -754,9 +774,10 @@ int DoMain(int argc, char** argv) {
                  "seconds to wait for a commander (and GroundTruth readers) before tick 0")
       ->check(stork::cli::Positive());
   app.add_option("--safe-mode", safe_mode,
-                 "realtime: torque when no usable command arrives: hold (PD hold of the joint "
-                 "angles at its start, default) or damping")
-      ->check(CLI::IsMember({"hold", "damping"}));
+                 "realtime: torque when no usable command arrives: feedforward_hold (PD hold of "
+                 "the joint angles at its start plus the last applied command's torques, default), "
+                 "hold (the PD hold alone) or damping")
+      ->check(CLI::IsMember({"feedforward_hold", "hold", "damping"}));
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
   app.add_option("--log-file", log_file, "also log to this file");
@@ -779,7 +800,7 @@ int DoMain(int argc, char** argv) {
     if (wait_truth) rt.wait_ground_truth_readers = *wait_truth;
     if (wait_sensor) rt.wait_sensor_readers = *wait_sensor;
     if (startup_timeout) rt.startup_timeout = *startup_timeout;
-    if (safe_mode) rt.safe_mode_damping = *safe_mode == "damping";
+    if (safe_mode) rt.safe_mode = stork::sim::ParseSafeMode(*safe_mode, "--safe-mode");
     if (config_path.empty()) config_path = DefaultSimConfigPath();
     if (config_path.empty()) {
       spdlog::warn("no deploy/config/sim.yaml found; using built-in defaults with {}", STORK_URDF);

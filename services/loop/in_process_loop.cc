@@ -70,6 +70,7 @@ std::string LoopSummary::ToJson() const {
     << "  \"mpc_us_p99\": " << mpc_us_p99 << ",\n"
     << "  \"mpc_us_max\": " << mpc_us_max << ",\n"
     << "  \"safe_ticks\": " << safe_ticks << ",\n"
+    << "  \"gap_ticks\": " << gap_ticks << ",\n"
     << "  \"level1_failures\": " << level1_failures << ",\n"
     << "  \"rejected_commands\": " << rejected_commands << ",\n"
     << "  \"clipped_commands\": " << clipped_commands << "\n"
@@ -116,6 +117,16 @@ double RecoveryTime(const std::vector<RecoverySample>& samples, double contact_t
 InProcessLoop::InProcessLoop(const LoopOptions& options) : options_(options) {
   sim_config_ = sim::LoadSimConfig(Join(options_.config_dir, "sim.yaml"));
   sim_ = std::make_unique<sim::Simulator>(sim_config_);
+  double free_from = 0.0;  // the first time the next gap may start [s]
+  for (const CommandGap& g : options_.command_gaps) {
+    if (!std::isfinite(g.time) || g.time < free_from || g.ticks < 1 || g.hold_ticks < 0) {
+      throw std::invalid_argument(
+          "command gap at " + std::to_string(g.time) + " s for " + std::to_string(g.ticks) +
+          " ticks (hold " + std::to_string(g.hold_ticks) +
+          "): needs a finite time >= 0 after the previous gap, ticks >= 1, hold_ticks >= 0");
+    }
+    free_from = g.time + sim_config_.control_period * g.ticks;
+  }
   stack_ = std::make_unique<ControllerStack>(options_.config_dir, options_.scheme,
                                              options_.wbc_config, options_.planner_config);
 }
@@ -156,6 +167,31 @@ LoopSummary InProcessLoop::Run() {
   SensorSample hooked_sense;
   const auto wall0 = std::chrono::steady_clock::now();
   const double hold_start = stack_->wbc().stand().hold_start_time();
+  // Command gaps as tick ranges [first, end); the gap in progress and the safe mode's state.
+  std::size_t next_gap = 0;
+  std::uint64_t gap_first = 0, gap_end = 0;
+  const wbc::WbcOutput* last_out = nullptr;
+  JointVector safe_q = JointVector::Zero(), last_tau = JointVector::Zero();
+  const sim::SafeModeGains safe_gains{sim_config_.stance.kp, sim_config_.stance.kd,
+                                      sim_config_.command.fallback_damping};
+  // One-foot time, hold time, excursion and recovery samples from the exact state; whether the
+  // ball (or push) has made contact.
+  const auto track_truth = [&](double t) {
+    const sim::GroundTruthSample& truth = sim_->Truth();
+    if (truth.one_foot_phase && sum.one_foot_time < 0.0) sum.one_foot_time = t;
+    if (truth.one_foot_phase) sum.hold_time += period;
+    const std::optional<sim::DisturbanceOutcome>& dist = sim_->CurrentDisturbance();
+    const bool hit = dist && dist->contact_start_time >= 0.0;
+    if (hit) {
+      sum.max_com_excursion = std::max(sum.max_com_excursion, truth.com_excursion);
+      RecoverySample r;
+      r.t = t;
+      r.com = truth.com_position.head<2>();
+      r.com_velocity = truth.com_velocity.head<2>();
+      recovery.push_back(r);
+    }
+    return hit;
+  };
   for (std::uint64_t k = 0; k < n_ticks; ++k) {
     const double t = sim_->time();
     if (options_.ball && !ball_started && t >= options_.hit_time) {
@@ -186,6 +222,39 @@ LoopSummary InProcessLoop::Run() {
       }
       push_started = true;
     }
+    if (next_gap < options_.command_gaps.size() && k >= gap_end) {
+      const CommandGap& g = options_.command_gaps[next_gap];
+      const auto first = static_cast<std::uint64_t>(std::llround(g.time / period));
+      if (k >= first) {
+        gap_first = first;
+        gap_end = first + static_cast<std::uint64_t>(g.ticks);
+        ++next_gap;
+      }
+    }
+    if (last_out != nullptr && k >= gap_first && k < gap_end) {
+      // A stalled controller CPU: the simulator's zero-order hold, then its safe mode.
+      const int hold_ticks = options_.command_gaps[next_gap - 1].hold_ticks;
+      ++sum.gap_ticks;
+      JointVector tau = last_tau;
+      if (k - gap_first >= static_cast<std::uint64_t>(hold_ticks)) {
+        const SensorSample& s = sim_->Sense();
+        if (k - gap_first == static_cast<std::uint64_t>(hold_ticks)) safe_q = s.joint_position;
+        tau = sim::SafeModeTorque(options_.safe_mode, safe_gains, safe_q, s.joint_position,
+                                  s.joint_velocity, &last_tau);
+      }
+      sim_->ApplyCommand(k, tau.data(), kNumJoints);
+      if (record_commands_) commands_.push_back(tau);
+      track_truth(t);
+      try {
+        sim_->Step();
+      } catch (const std::exception& e) {
+        sum.failure_detail = e.what();
+        sim_error = true;
+        break;
+      }
+      if (options_.stop_on_failure && !sim_->verdict().alive) break;
+      continue;
+    }
     // SensorData k -> RobotState k -> SwingPlan k -> JointCommand k, applied at tick k.
     const SensorSample* sense = &sim_->Sense();
     if (options_.sensor_hook) {
@@ -204,12 +273,12 @@ LoopSummary InProcessLoop::Run() {
     if (record_commands_) commands_.push_back(out.command.torque);
     if (options_.tick_hook) options_.tick_hook(k, *sense, out);
     sim_->ApplyCommand(out.command);
+    last_out = &out;
+    const JointVector& lim = sim_->effort_limits();  // as applied: clipped
+    last_tau = out.command.torque.cwiseMax(-lim).cwiseMin(lim);
 
     // Bookkeeping on the exact state.
-    if (truth.one_foot_phase && sum.one_foot_time < 0.0) sum.one_foot_time = t;
-    if (truth.one_foot_phase) sum.hold_time += period;
-    const std::optional<sim::DisturbanceOutcome>& dist = sim_->CurrentDisturbance();
-    const bool hit = dist && dist->contact_start_time >= 0.0;
+    const bool hit = track_truth(t);
     if (out.phase == wbc::StandPhase::kHold && t > hold_start + 1.0 && !hit) {
       // Relative to the stance foot, so that an estimator's base drift (which moves the target
       // with the measured foot) is not counted as CoM error: the true CoM against the target.
@@ -219,14 +288,6 @@ LoopSummary InProcessLoop::Run() {
       sum.max_com_error_hold = std::max(sum.max_com_error_hold, e.norm());
       sum.max_com_error_hold_xy = std::max(sum.max_com_error_hold_xy, e.head<2>().norm());
       sum.max_com_error_hold_z = std::max(sum.max_com_error_hold_z, std::abs(e.z()));
-    }
-    if (hit) {
-      sum.max_com_excursion = std::max(sum.max_com_excursion, truth.com_excursion);
-      RecoverySample r;
-      r.t = t;
-      r.com = truth.com_position.head<2>();
-      r.com_velocity = truth.com_velocity.head<2>();
-      recovery.push_back(r);
     }
     if (csv) {
       csv << t << ',' << static_cast<int>(out.phase) << ',' << truth.com_position.x() << ','

@@ -17,6 +17,7 @@
 
 #include "controller_stack.h"
 #include "estimator.h"
+#include "sim/safe_mode.h"
 #include "sim/simulator.h"
 #include "swing_plan_sampling.h"
 #include "swing_planner.h"
@@ -34,6 +35,18 @@ struct PushOptions {
   sim::BallFrom from = sim::BallFrom::kFront;
 };
 
+/// A stall of the controllers' CPU (as the development VM's vCPU stalls, docs/realtime.md): for
+/// `ticks` ticks from `time` the estimator, planner and WBC do not run and see none of those ticks'
+/// sensor samples. The simulator meanwhile does what stork-sim does in realtime mode: it holds the
+/// last command for up to `hold_ticks` ticks (realtime_max_age_ticks), then applies the safe mode
+/// (sim/safe_mode.h, LoopOptions::safe_mode; damping on the sensed joint rates, where stork-sim
+/// uses the true ones) until the controllers run again. commands() holds the torques applied.
+struct CommandGap {
+  double time = 0.0;   ///< first tick of the gap [s]
+  int ticks = 0;       ///< length [ticks]
+  int hold_ticks = 3;  ///< ticks of zero-order hold before the safe mode [ticks]
+};
+
 struct LoopOptions {
   std::string config_dir = "deploy/config";  ///< sim.yaml, estimator.yaml, planner.yaml, wbc.yaml
   wbc::Scheme scheme = wbc::Scheme::kTpmpc;
@@ -44,6 +57,8 @@ struct LoopOptions {
   double hit_time = 6.0;        ///< ball release time [s] (it hits about 0.5 s later)
   double duration = 10.0;       ///< simulated time [s]
   std::optional<PushOptions> push;  ///< a push instead of (or besides) the ball
+  std::vector<CommandGap> command_gaps;  ///< controller stalls, in time order, not overlapping
+  sim::SafeMode safe_mode = sim::SafeMode::kFeedforwardHold;  ///< during command gaps
   bool stop_on_failure = true;  ///< end the run at the first failed survival criterion
   std::string csv_path;         ///< per-tick traces if not empty
   /// Overrides applied after loading the files (for sweeps and tests).
@@ -100,6 +115,7 @@ struct LoopSummary {
   double wbc_us_p50 = 0, wbc_us_p99 = 0, wbc_us_p999 = 0, wbc_us_max = 0;
   double mpc_us_p50 = 0, mpc_us_p99 = 0, mpc_us_max = 0;
   std::uint64_t safe_ticks = 0;      ///< WBC ticks in safe mode
+  std::uint64_t gap_ticks = 0;       ///< ticks of command gaps (LoopOptions::command_gaps)
   std::uint64_t level1_failures = 0;
   std::uint64_t rejected_commands = 0;
   std::uint64_t clipped_commands = 0;

@@ -1,9 +1,12 @@
 // stork-loop: the whole balance stack in one process (simulator, estimator, planner, WBC cores),
 // ticked in the order of the DDS lockstep pipeline. For sweeps, experiments and tests.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -55,7 +58,40 @@ int DoMain(int argc, char** argv) {
   app.add_option("--bisect-hi", bisect_hi, "... to here [kg]")->check(stork::cli::NonNegative());
   app.add_option("--bisect-tol", bisect_tol, "... to this tolerance [kg]")
       ->check(stork::cli::Positive())->capture_default_str();
+  std::vector<std::string> gaps;
+  std::string safe_mode = stork::sim::ToString(opt.safe_mode);
+  app.add_option("--command-gap", gaps,
+                 "TIME:TICKS: the controllers stall for TICKS ticks from TIME [s] (a stalled CPU); "
+                 "the simulator holds the last command 3 ticks, then its safe mode (repeatable)");
+  app.add_option("--safe-mode", safe_mode, "the simulator's safe mode in command gaps")
+      ->check(CLI::IsMember({"feedforward_hold", "hold", "damping"}))->capture_default_str();
   if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
+  opt.safe_mode = stork::sim::ParseSafeMode(safe_mode, "--safe-mode");
+  for (const std::string& g : gaps) {
+    stork::loop::CommandGap gap;
+    char* end = nullptr;
+    const std::size_t colon = g.find(':');
+    bool ok = colon != std::string::npos;
+    if (ok) {
+      gap.time = std::strtod(g.c_str(), &end);
+      ok = end == g.c_str() + colon && std::isfinite(gap.time) && gap.time >= 0.0;
+    }
+    if (ok) {
+      const long n = std::strtol(g.c_str() + colon + 1, &end, 10);
+      ok = *end == '\0' && end != g.c_str() + colon + 1 && n >= 1 && n <= 1000000;
+      gap.ticks = static_cast<int>(n);
+    }
+    if (ok && !opt.command_gaps.empty()) {
+      const stork::loop::CommandGap& prev = opt.command_gaps.back();
+      ok = gap.time >= prev.time + 1e-3 * prev.ticks;
+    }
+    if (!ok) {
+      std::cerr << "stork-loop: --command-gap '" << g << "': expected TIME:TICKS with TIME >= 0 [s] "
+                << "and 1 <= TICKS <= 1000000, in time order, not overlapping\n";
+      return stork::cli::kExitUsage;
+    }
+    opt.command_gaps.push_back(gap);
+  }
 
   opt.scheme = stork::wbc::ParseScheme(scheme);
   opt.kalman_filter = estimator == "kf";

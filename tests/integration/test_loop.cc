@@ -169,3 +169,79 @@ TEST_CASE("recovery time: speed and distance to the settled CoM, not to the pre-
   std::vector<stork::loop::RecoverySample> shortrun(v.begin(), v.begin() + 300);
   CHECK(stork::loop::RecoveryTime(shortrun, t_c) < 0.0);
 }
+
+// Command gaps (a stalled controller CPU, LoopOptions::command_gaps): the simulator's safe mode
+// (sim/safe_mode.h) as stork-sim applies it in realtime mode. In the hold, 200 ticks without the
+// controllers: the feedforward hold (the last command's torques on top of the PD hold) keeps the
+// swing foot where it was; the PD hold alone lets it sag. True swing-foot height from the
+// simulator at the gap's first tick and at its end.
+TEST_CASE("command gaps: through 200 ticks in the hold the feedforward hold keeps the swing foot up, "
+          "the PD hold alone lets it sag", "[integration][loop]") {
+  const auto swing_height = [](double duration, std::optional<stork::sim::SafeMode> mode) {
+    stork::loop::LoopOptions o = Options(stork::wbc::Scheme::kTpmpc, duration);
+    if (mode) {
+      o.safe_mode = *mode;
+      o.command_gaps.push_back({6.0, 200, 3});
+    }
+    stork::loop::InProcessLoop loop(o);
+    const stork::loop::LoopSummary s = loop.Run();
+    INFO(s.ToJson());
+    REQUIRE(s.survived);
+    CHECK(s.gap_ticks == (mode ? 200u : 0u));
+    const int sw = 1 - static_cast<int>(stork::wbc::LoadWbcConfig(o.config_dir + "/wbc.yaml").stand.stance);
+    return loop.simulator().Truth().foot_position[static_cast<std::size_t>(sw)].z();
+  };
+  const double z0 = swing_height(6.0, std::nullopt);
+  const double z_ff = swing_height(6.2, stork::sim::SafeMode::kFeedforwardHold);
+  const double z_pd = swing_height(6.2, stork::sim::SafeMode::kHold);
+  INFO("swing foot frame height: at the gap " << z0 << " m, after it " << z_ff << " m (feedforward hold), "
+                                              << z_pd << " m (PD hold)");
+  CHECK(z0 > 0.1);  // on one foot, the swing foot up
+  CHECK(std::abs(z_ff - z0) < 0.003);
+  CHECK(z0 - z_pd > 0.01);
+}
+
+// In the lift the swing sole is only millimetres above the ground for ~0.6 s (the posture
+// regulariser holds the leg while the height target rises), so a 40-tick stall there was a
+// swing touchdown under the PD hold alone (the realtime stance test's failures in CI). The
+// feedforward hold rides through it wherever it falls; the same gaps under the PD hold fail.
+TEST_CASE("command gaps: a 40-tick stall in the lift is survived with the feedforward hold (Kalman filter)",
+          "[integration][loop]") {
+  int pd_failures = 0;
+  for (const double t : {1.9, 2.1, 2.3, 2.5}) {
+    for (const auto mode : {stork::sim::SafeMode::kFeedforwardHold, stork::sim::SafeMode::kHold}) {
+      stork::loop::LoopOptions o = Options(stork::wbc::Scheme::kTpmpc, 4.0);
+      o.kalman_filter = true;
+      o.safe_mode = mode;
+      o.command_gaps.push_back({t, 40, 3});
+      stork::loop::InProcessLoop loop(o);
+      const stork::loop::LoopSummary s = loop.Run();
+      INFO("gap at " << t << " s, " << stork::sim::ToString(mode) << ": " << s.ToJson());
+      if (mode == stork::sim::SafeMode::kFeedforwardHold) {
+        CHECK(s.survived);
+        CHECK(s.one_foot_time <= 5.0);
+      } else if (!s.survived) {
+        ++pd_failures;
+      }
+    }
+  }
+  CHECK(pd_failures >= 3);
+}
+
+TEST_CASE("command gaps: runs with the same gaps give identical command streams", "[integration][loop]") {
+  stork::loop::LoopOptions o = Options(stork::wbc::Scheme::kTpmpc, 2.5);
+  o.kalman_filter = true;
+  o.command_gaps = {{1.0, 25, 3}, {2.0, 40, 3}};
+  stork::loop::InProcessLoop a(o), b(o);
+  a.set_record_commands(true);
+  b.set_record_commands(true);
+  const stork::loop::LoopSummary sa = a.Run();
+  b.Run();
+  CHECK(sa.gap_ticks == 65u);
+  REQUIRE(a.commands().size() == b.commands().size());
+  REQUIRE(a.commands().size() == 2500u);
+  for (std::size_t k = 0; k < a.commands().size(); ++k) {
+    INFO("tick " << k);
+    REQUIRE((a.commands()[k].array() == b.commands()[k].array()).all());
+  }
+}

@@ -142,6 +142,9 @@ TEST_CASE("stork-sim: bad flags and configs exit 2 with a message naming them", 
       {{"--config", File("sim_no_urdf_field.yaml", "gravity: 9.81\n")}, {"sim_no_urdf_field.yaml", "urdf", "required"}},
       {{"--runtime-config", File("rt_unknown.yaml", "command_timeot: 1\n")},
        {"rt_unknown.yaml:1: command_timeot", "unknown setting"}},
+      {{"--safe-mode", "brake"}, {"--safe-mode", "brake"}},
+      {{"--runtime-config", File("rt_safe.yaml", "safe_mode: brake\n")},
+       {"rt_safe.yaml", "safe_mode", "feedforward_hold, hold or damping", "brake"}},
   };
   for (Case& c : ConfigCases("sim", "--config", "ground_contact", "stiffness", "-3")) cases.push_back(c);
   CheckCases(STORK_SIM_EXE, cases);
@@ -283,6 +286,13 @@ TEST_CASE("stork-loop: bad flags and configs exit 2 with a message naming them",
       {{"--ball-mass", "-1"}, {"--ball-mass", "-1"}},
       {{"--hit-time", "inf"}, {"--hit-time", "inf"}},
       {{"--from", "above"}, {"--from", "above"}},
+      {{"--safe-mode", "brake"}, {"--safe-mode", "brake"}},
+      {{"--command-gap", "2"}, {"--command-gap", "'2'", "TIME:TICKS"}},
+      {{"--command-gap", "nan:40"}, {"--command-gap", "nan:40"}},
+      {{"--command-gap", "2:0"}, {"--command-gap", "2:0"}},
+      {{"--command-gap", "2:40x"}, {"--command-gap", "2:40x"}},
+      {{"--command-gap", "-1:40"}, {"--command-gap", "-1:40"}},
+      {{"--command-gap", "3:40", "--command-gap", "2:40"}, {"--command-gap", "'2:40'", "time order"}},
       {{"--config-dir", Dir() + "/no_such_dir"}, {"no_such_dir/sim.yaml", "cannot open"}},
       {{"--config-dir", bad_dir}, {bad_dir + "/sim.yaml:3: ground_contact.stifness"}},
   });

@@ -120,8 +120,8 @@ struct Services {
   std::unique_ptr<ChildProcess> estimator, planner, wbc;
 };
 
-/// The longest of the simulator's safe-mode episodes in its output ("safe mode at tick A ..."
-/// followed by "safe mode ended at tick B"), in ticks; 0 without one.
+/// The longest of the simulator's safe-mode episodes in its log ("safe mode at tick A ..."
+/// followed by "safe mode ended at tick B"; spdlog writes to stderr), in ticks; 0 without one.
 long LongestSafeModeEpisode(const std::string& out) {
   static const std::regex event(R"(safe mode (ended )?at tick (\d+))");
   long longest = 0, begin = -1;
@@ -531,19 +531,23 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
       INFO(services.Logs());
       REQUIRE(sim_rc == 0);
       const double hold_s = 1e-3 * static_cast<double>(last_tick - hold_tick);
-      const std::size_t stale_at = out.find("stale command ticks");
+      const long gap = LongestSafeModeEpisode(sim.Stderr());
+      const auto line_of = [&](const char* key) {
+        const std::size_t at = out.find(key);
+        return at == std::string::npos ? std::string(key) + " (missing)"
+                                       : out.substr(at, out.find('\n', at) - at);
+      };
       std::printf("realtime stance, %s: one foot at %.3f s, hold from %.3f s for %.1f s, max |CoM error| "
-                  "%.2f mm over %llu GroundTruth samples; %s\n",
+                  "%.2f mm over %llu GroundTruth samples; longest safe-mode episode %ld ticks; %s; %s\n",
                   scheme.c_str(), 1e-3 * static_cast<double>(lift_tick),
                   1e-3 * static_cast<double>(hold_tick), hold_s, 1e3 * max_error,
-                  static_cast<unsigned long long>(used),
-                  out.substr(stale_at, out.find('\n', stale_at) - stale_at).c_str());
+                  static_cast<unsigned long long>(used), gap, line_of("stale command ticks").c_str(),
+                  line_of("verdict").c_str());
       std::fflush(stdout);
       const bool ok = lifted && holding && 1e-3 * static_cast<double>(lift_tick) <= 5.0 && hold_s >= 30.0 &&
                       static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0) && max_error <= 0.005 &&
                       out.find("verdict               alive") != std::string::npos &&
                       out.find(" standing\n") != std::string::npos;
-      const long gap = LongestSafeModeEpisode(out);
       if (!ok && attempt == 1 && gap >= 20) {
         std::printf("realtime stance, %s: attempt 1 failed after a %ld-tick command gap (a stall of the "
                     "machine); retrying once\n", scheme.c_str(), gap);

@@ -1,0 +1,32 @@
+#include "safe_mode.h"
+
+#include <stdexcept>
+
+namespace stork::sim {
+
+const char* ToString(SafeMode mode) {
+  switch (mode) {
+    case SafeMode::kFeedforwardHold: return "feedforward_hold";
+    case SafeMode::kHold: return "hold";
+    case SafeMode::kDamping: return "damping";
+  }
+  return "unknown";
+}
+
+SafeMode ParseSafeMode(const std::string& name, const std::string& where) {
+  for (SafeMode m : {SafeMode::kFeedforwardHold, SafeMode::kHold, SafeMode::kDamping}) {
+    if (name == ToString(m)) return m;
+  }
+  throw std::invalid_argument(where + ": safe_mode must be feedforward_hold, hold or damping, got '" +
+                              name + "'");
+}
+
+JointVector SafeModeTorque(SafeMode mode, const SafeModeGains& gains, const JointVector& q_hold,
+                           const JointVector& q, const JointVector& qd, const JointVector* feedforward) {
+  if (mode == SafeMode::kDamping) return -gains.damping * qd;
+  JointVector tau = gains.kp * (q_hold - q) - gains.kd * qd;
+  if (mode == SafeMode::kFeedforwardHold && feedforward != nullptr) tau += *feedforward;
+  return tau;
+}
+
+}  // namespace stork::sim
