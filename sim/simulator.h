@@ -108,6 +108,7 @@ struct CriterionRecord {
   bool armed = false;   ///< the criterion applies now (e.g. slip only after lift-off)
   bool failed = false;
   double fail_time = -1.0;  ///< [s]
+  double fail_value = 0.0;  ///< value at the first failure [unit of the criterion]
 };
 
 /// Final (or current) verdict.

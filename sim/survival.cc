@@ -24,7 +24,7 @@ std::string Verdict::Describe() const {
   const CriterionRecord& c = criteria[static_cast<int>(failure) - 1];
   char buf[128];
   std::snprintf(buf, sizeof(buf), "failed: %s at t=%.3f s (%.4g > %.4g)", ToString(failure),
-                failure_time, c.value, c.limit);
+                failure_time, c.fail_value, c.limit);
   return buf;
 }
 
@@ -84,6 +84,7 @@ void SurvivalMonitor::Check(FailureReason reason, bool armed, double value, doub
   if (failed_now && !c.failed) {
     c.failed = true;
     c.fail_time = time;
+    c.fail_value = value;
     if (verdict_.alive) {
       verdict_.alive = false;
       verdict_.failure = reason;

@@ -1,8 +1,9 @@
 // The WBC restart of issue 6 ("SIGKILL of the WBC ... restarting the WBC resumes control"), closed
 // loop without processes: the simulator core and the WBC core on the exact state (wbc-only, the
 // shipped configs). A first controller brings the robot onto one foot and "dies" in the hold; the
-// simulator then does what stork-sim's realtime safe mode does (a PD hold of the joint angles at
-// that moment, sim.yaml's stance gains) for the time a supervisor restart takes; then a fresh
+// simulator then does what stork-sim's realtime safe mode does (sim/safe_mode.h, feedforward_hold:
+// a PD hold of the joint angles at that moment with sim.yaml's stance gains, plus the last applied
+// command's torques) for the time a supervisor restart takes; then a fresh
 // controller (the restarted stork-wbc) takes over from the robot as it is:
 //   - through WholeBodyController::Resume (what stork-wbc does): the hold at once, and seconds
 //     later the robot is still on one foot (swing sole above the ground, torso upright);
@@ -16,6 +17,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "sim/safe_mode.h"
 #include "sim/sim_config.h"
 #include "sim/simulator.h"
 #include "whole_body_controller.h"
@@ -28,12 +30,13 @@ namespace wbc = stork::wbc;
 const std::string kConfigDir = STORK_SOURCE_DIR "/deploy/config";
 
 constexpr double kKillTime = 4.5;     // the first controller's last tick [s] (hold from ~3 s)
-constexpr double kSafeTime = 2.5;     // PD hold until the restart (measured restarts: ~2.4 s) [s]
+constexpr double kSafeTime = 2.5;     // safe mode until the restart (slowest measured restart: 2.3 s) [s]
 constexpr double kResumedTime = 4.0;  // the restarted controller runs this long [s]
 
 struct AfterRestart {
   wbc::ResumeDecision decision;
   double min_swing_clearance = 1e9;  ///< lowest right-sole height above the ground [m]
+  double min_safe_clearance = 1e9;   ///< ... during the safe mode [m]
   double max_torso_tilt = 0.0;       ///< [rad]
   double final_swing_clearance = 0.0;
   double final_com_height = 0.0;
@@ -70,26 +73,32 @@ AfterRestart Run(bool resume) {
     return s;
   };
 
+  const int swing = static_cast<int>(wc.stand.stance == stork::Foot::kLeft ? stork::Foot::kRight
+                                                                           : stork::Foot::kLeft);
   auto first = std::make_unique<wbc::WholeBodyController>(wc);
+  stork::JointVector last_tau = stork::JointVector::Zero();
   for (int k = 0; k < ticks(kKillTime); ++k) {
     const wbc::WbcOutput& out = first->Step(state());
     REQUIRE(simulator.ApplyCommand(out.command).accepted());
+    last_tau = out.command.torque.cwiseMax(-simulator.effort_limits()).cwiseMin(simulator.effort_limits());
     simulator.Step();
   }
   REQUIRE(first->output().phase == wbc::StandPhase::kHold);
   first.reset();  // SIGKILL
 
-  // stork-sim's safe mode: PD hold of the joint angles when it began.
+  // stork-sim's safe mode, from the joint angles when it began.
+  AfterRestart r;
   const stork::JointVector q_hold = simulator.Truth().state.joint_position;
+  const sim::SafeModeGains gains{sc.stance.kp, sc.stance.kd, sc.command.fallback_damping};
   for (int k = 0; k < ticks(kSafeTime); ++k) {
     const stork::SensorSample& s = simulator.Sense();
-    const stork::JointVector tau =
-        sc.stance.kp * (q_hold - s.joint_position) - sc.stance.kd * s.joint_velocity;
+    const stork::JointVector tau = sim::SafeModeTorque(sim::SafeMode::kFeedforwardHold, gains, q_hold,
+                                                       s.joint_position, s.joint_velocity, &last_tau);
     REQUIRE(simulator.ApplyCommand(simulator.tick(), tau.data(), tau.size()).accepted());
     simulator.Step();
+    r.min_safe_clearance = std::min(r.min_safe_clearance, SoleClearance(simulator.Truth(), swing, wc.contact));
   }
 
-  AfterRestart r;
   wbc::WholeBodyController restarted(wc);
   if (resume) {
     // The estimator's contact flags: the F/T normal force above its on-threshold (estimator.yaml).
@@ -99,8 +108,6 @@ AfterRestart Run(bool resume) {
     }
     r.decision = restarted.Resume(state(), &contact);
   }
-  const int swing = static_cast<int>(wc.stand.stance == stork::Foot::kLeft ? stork::Foot::kRight
-                                                                           : stork::Foot::kLeft);
   for (int k = 0; k < ticks(kResumedTime); ++k) {
     const wbc::WbcOutput& out = restarted.Step(state());
     if (out.phase != wbc::StandPhase::kHold) ++r.non_hold_ticks;
@@ -119,13 +126,15 @@ AfterRestart Run(bool resume) {
 
 }  // namespace
 
-TEST_CASE("wbc resume: a restarted WBC resumes the one-foot hold after the simulator's PD hold and keeps the "
+TEST_CASE("wbc resume: a restarted WBC resumes the one-foot hold after the simulator's safe mode and keeps the "
           "robot on one foot, where the old double-support start puts the swing foot down",
           "[integration][wbc][resume]") {
   const AfterRestart resumed = Run(true);
   INFO("resume: " << resumed.decision.assessment.reason << ", swing clearance at the restart "
                   << resumed.decision.assessment.swing_clearance << " m");
   CHECK(resumed.decision.phase == wbc::StandPhase::kHold);
+  // The feedforward hold keeps the swing foot up through the 2.5 s (its sole ~0.12 m up at the kill).
+  CHECK(resumed.min_safe_clearance > 0.06);
   CHECK(resumed.non_hold_ticks == 0);
   CHECK(resumed.safe_ticks == 0);
   // On one foot throughout the 4 s: the swing sole never lower than 2 cm, the torso upright.
@@ -139,8 +148,9 @@ TEST_CASE("wbc resume: a restarted WBC resumes the one-foot hold after the simul
                                            << plain.max_torso_tilt << " rad");
   // The control case: the same check fails for the old start (the swing foot comes down).
   CHECK(plain.min_swing_clearance < 0.01);
-  std::printf("restart after %.1f s of PD hold: resumed: swing sole >= %.3f m, tilt <= %.3f rad, "
-              "CoM %.3f m; double-support start: swing sole down to %.3f m, tilt up to %.3f rad\n",
-              kSafeTime, resumed.min_swing_clearance, resumed.max_torso_tilt,
+  std::printf("restart after %.1f s of the feedforward hold (swing sole >= %.3f m in it): resumed: swing "
+              "sole >= %.3f m, tilt <= %.3f rad, CoM %.3f m; double-support start: swing sole down to "
+              "%.3f m, tilt up to %.3f rad\n",
+              kSafeTime, resumed.min_safe_clearance, resumed.min_swing_clearance, resumed.max_torso_tilt,
               resumed.final_com_height, plain.min_swing_clearance, plain.max_torso_tilt);
 }

@@ -2,7 +2,7 @@
 // the whole stack the product's way, `deploy/stork up --mode realtime` (SCHED_FIFO and pinning
 // where permitted, the supervisor), in its own DDS domain and run folder, lets the robot reach the
 // one-foot stance, injects the fault, and reads the processes' logs and exit summaries:
-//   - SIGKILL of stork-wbc: the simulator's safe mode (PD hold) begins at most 20 ticks after the
+//   - SIGKILL of stork-wbc: the simulator's safe mode (the feedforward hold) begins at most 20 ticks after the
 //     last command and is reported; the supervisor restarts the WBC (logged), which resumes the
 //     one-foot hold (WholeBodyController::Resume), and the recorded GroundTruth shows the robot
 //     still on one foot 5 s later; the simulator survives the kill;
@@ -169,13 +169,15 @@ std::set<std::string> DataSharingSegments() {
 }  // namespace
 
 
-// [!mayfail]: a restart that is slow to match its inputs leaves the robot in the simulator's PD
-// hold long enough to fall. The supervisor's fresh DDS participant id (docs/realtime.md "Restart
-// time") made restarts fast in 12 of 13 runs (the 10 timed: matched in 0.35-0.75 s, was 1.4-2.4 s),
-// but one run still took 2.2 s - it matched only after the dead participant's 2 s lease ran out - and fell.
+// A restart is usually 0.35-0.75 s (the supervisor's fresh DDS participant id, docs/realtime.md
+// "Restart time"), sometimes 2.2-2.3 s (it matches only after the dead participant's lease ran out).
+// Until session 6 the simulator's safe mode was a PD hold without gravity compensation, and one
+// such slow restart ended in a fall, so this case was [!mayfail]; the feedforward hold keeps the
+// robot on one foot through 15 s in the in-process loop (`stork-loop --command-gap 4.5:15000`), and
+// 8 of 8 runs of this case passed (one with a 2.3 s restart).
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
           "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",
-          "[system][faults][!mayfail]") {
+          "[system][faults]") {
   const int domain = stork::test::TestDomainId(0);
   // The simulator's GroundTruth, recorded from before `up` (stork-bag, that topic only): the
   // robot's state after the restart is read from it, not from the controller's own view.
@@ -207,7 +209,7 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
   REQUIRE(lag);
   CHECK(*lag <= 20);
-  CHECK(after.find("PD hold") != std::string::npos);
+  CHECK(after.find("PD hold of the current joint angles + the last command's torques") != std::string::npos);
   // The restarted WBC's commands were applied again, and it resumed in the hold.
   const auto resumed_tick = Number(after, R"(safe mode ended at tick (\d+))");
   REQUIRE(resumed_tick);

@@ -89,7 +89,9 @@ TEST_CASE("the robot with zero torques falls and the verdict names the criterion
   INFO(v.Describe());
   REQUIRE_FALSE(v.alive);
   CHECK((v.failure == FailureReason::kBodyContact || v.failure == FailureReason::kTorsoTilt));
-  CHECK(v.criteria[static_cast<int>(v.failure) - 1].failed);
+  const CriterionRecord& c = v.criteria[static_cast<int>(v.failure) - 1];
+  CHECK(c.failed);
+  CHECK(c.fail_value > c.limit);  // the description gives the value at the failure, not the last one
   CHECK(v.Describe().find(ToString(v.failure)) != std::string::npos);
   CHECK_FALSE(sim.Truth().alive);
   CHECK(sim.Truth().failure == v.failure);
