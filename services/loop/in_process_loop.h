@@ -40,7 +40,8 @@ struct PushOptions {
 /// sensor samples. The simulator meanwhile does what stork-sim does in realtime mode: it holds the
 /// last command for up to `hold_ticks` ticks (realtime_max_age_ticks), then applies the safe mode
 /// (sim/safe_mode.h, LoopOptions::safe_mode; damping on the sensed joint rates, where stork-sim
-/// uses the true ones) until the controllers run again. commands() holds the torques applied.
+/// uses the true ones) until the controllers run again. commands() holds the torques applied;
+/// the CSV trace has no rows for gap ticks (the controllers produced none).
 struct CommandGap {
   double time = 0.0;   ///< first tick of the gap [s]
   int ticks = 0;       ///< length [ticks]
