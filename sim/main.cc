@@ -370,9 +370,21 @@ class SimProcess {
 
   void Apply(const stork::msg::JointCommand& cmd, std::uint64_t tick) {
     const auto r = sim_.ApplyCommand(tick, cmd.torque().data(), cmd.torque().size());
-    if (!r.accepted()) {
+    if (r.accepted()) {
+      RememberApplied(cmd);
+    } else {
       spdlog::warn("tick {}: command for tick {} rejected: {}", sim_.tick(), cmd.header().tick(), r.message);
     }
+  }
+
+  /// The torques of an accepted command as the simulator applies them (clipped to the URDF
+  /// limits): the feedforward of the next safe-mode episode.
+  void RememberApplied(const stork::msg::JointCommand& cmd) {
+    const stork::JointVector& lim = sim_.effort_limits();
+    for (int j = 0; j < stork::kNumJoints; ++j) {
+      applied_tau_[j] = std::clamp(cmd.torque()[static_cast<std::size_t>(j)], -lim[j], lim[j]);
+    }
+    have_applied_tau_ = true;
   }
 
   int RunLockstep(std::uint64_t max_ticks) {
@@ -560,13 +572,7 @@ class SimProcess {
           spdlog::warn("tick {}: command for tick {} rejected: {}", k, hold_tick, r.message);
         }
         if (applied && hold_tick != k) ++counters_.held_ticks;
-        if (applied) {
-          const stork::JointVector& lim = sim_.effort_limits();  // as applied: clipped
-          for (int j = 0; j < stork::kNumJoints; ++j) {
-            applied_tau_[j] = std::clamp(hold_.torque()[static_cast<std::size_t>(j)], -lim[j], lim[j]);
-          }
-          have_applied_tau_ = true;
-        }
+        if (applied) RememberApplied(hold_);
       }
       if (applied && in_safe) {
         in_safe = false;

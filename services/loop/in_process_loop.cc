@@ -114,19 +114,36 @@ double RecoveryTime(const std::vector<RecoverySample>& samples, double contact_t
   return std::max(0.0, samples[first].t - contact_time);
 }
 
+std::uint64_t CommandGapFirstTick(const CommandGap& gap, double period) {
+  return static_cast<std::uint64_t>(std::llround(gap.time / period));
+}
+
+void ValidateCommandGaps(const std::vector<CommandGap>& gaps, double period, double duration) {
+  const auto n_ticks = static_cast<std::uint64_t>(std::llround(duration / period));
+  std::uint64_t free_from = 1;  // tick 0's command comes first: the hold needs one
+  for (const CommandGap& g : gaps) {
+    const std::string what = "command gap " + std::to_string(g.time) + " s, " + std::to_string(g.ticks) +
+                             " ticks (hold " + std::to_string(g.hold_ticks) + "): ";
+    if (!std::isfinite(g.time) || g.time < 0.0 || g.ticks < 1 || g.hold_ticks < 0) {
+      throw CommandGapError(what + "needs a finite time >= 0, ticks >= 1 and hold_ticks >= 0");
+    }
+    const std::uint64_t first = CommandGapFirstTick(g, period);
+    if (first < free_from) {
+      throw CommandGapError(what + "starts before tick " + std::to_string(free_from) +
+                            " (gaps in time order, with at least one controller tick before each)");
+    }
+    const std::uint64_t end = first + static_cast<std::uint64_t>(g.ticks);
+    if (end > n_ticks) {
+      throw CommandGapError(what + "ends after the run (" + std::to_string(n_ticks) + " ticks)");
+    }
+    free_from = end + 1;
+  }
+}
+
 InProcessLoop::InProcessLoop(const LoopOptions& options) : options_(options) {
   sim_config_ = sim::LoadSimConfig(Join(options_.config_dir, "sim.yaml"));
   sim_ = std::make_unique<sim::Simulator>(sim_config_);
-  double free_from = 0.0;  // the first time the next gap may start [s]
-  for (const CommandGap& g : options_.command_gaps) {
-    if (!std::isfinite(g.time) || g.time < free_from || g.ticks < 1 || g.hold_ticks < 0) {
-      throw std::invalid_argument(
-          "command gap at " + std::to_string(g.time) + " s for " + std::to_string(g.ticks) +
-          " ticks (hold " + std::to_string(g.hold_ticks) +
-          "): needs a finite time >= 0 after the previous gap, ticks >= 1, hold_ticks >= 0");
-    }
-    free_from = g.time + sim_config_.control_period * g.ticks;
-  }
+  ValidateCommandGaps(options_.command_gaps, sim_config_.control_period, options_.duration);
   stack_ = std::make_unique<ControllerStack>(options_.config_dir, options_.scheme,
                                              options_.wbc_config, options_.planner_config);
 }
@@ -167,10 +184,12 @@ LoopSummary InProcessLoop::Run() {
   SensorSample hooked_sense;
   const auto wall0 = std::chrono::steady_clock::now();
   const double hold_start = stack_->wbc().stand().hold_start_time();
-  // Command gaps as tick ranges [first, end); the gap in progress and the safe mode's state.
+  // Command gaps as tick ranges [first, end) (ValidateCommandGaps: in order, apart, inside the run,
+  // none before tick 1); the gap in progress and the safe mode's state.
   std::size_t next_gap = 0;
   std::uint64_t gap_first = 0, gap_end = 0;
-  const wbc::WbcOutput* last_out = nullptr;
+  int gap_hold_ticks = 0;
+  bool in_safe = false;
   JointVector safe_q = JointVector::Zero(), last_tau = JointVector::Zero();
   const sim::SafeModeGains safe_gains{sim_config_.stance.kp, sim_config_.stance.kd,
                                       sim_config_.command.fallback_damping};
@@ -222,23 +241,22 @@ LoopSummary InProcessLoop::Run() {
       }
       push_started = true;
     }
-    if (next_gap < options_.command_gaps.size() && k >= gap_end) {
-      const CommandGap& g = options_.command_gaps[next_gap];
-      const auto first = static_cast<std::uint64_t>(std::llround(g.time / period));
-      if (k >= first) {
-        gap_first = first;
-        gap_end = first + static_cast<std::uint64_t>(g.ticks);
-        ++next_gap;
-      }
+    if (next_gap < options_.command_gaps.size() &&
+        k == CommandGapFirstTick(options_.command_gaps[next_gap], period)) {
+      const CommandGap& g = options_.command_gaps[next_gap++];
+      gap_first = k;
+      gap_end = k + static_cast<std::uint64_t>(g.ticks);
+      gap_hold_ticks = g.hold_ticks;
+      in_safe = false;
     }
-    if (last_out != nullptr && k >= gap_first && k < gap_end) {
+    if (k >= gap_first && k < gap_end) {
       // A stalled controller CPU: the simulator's zero-order hold, then its safe mode.
-      const int hold_ticks = options_.command_gaps[next_gap - 1].hold_ticks;
       ++sum.gap_ticks;
       JointVector tau = last_tau;
-      if (k - gap_first >= static_cast<std::uint64_t>(hold_ticks)) {
+      if (k - gap_first >= static_cast<std::uint64_t>(gap_hold_ticks)) {
         const SensorSample& s = sim_->Sense();
-        if (k - gap_first == static_cast<std::uint64_t>(hold_ticks)) safe_q = s.joint_position;
+        if (!in_safe) safe_q = s.joint_position;  // the angles when the safe mode begins
+        in_safe = true;
         tau = sim::SafeModeTorque(options_.safe_mode, safe_gains, safe_q, s.joint_position,
                                   s.joint_velocity, &last_tau);
       }
@@ -272,10 +290,10 @@ LoopSummary InProcessLoop::Run() {
     if (out.level1_failed) ++sum.level1_failures;
     if (record_commands_) commands_.push_back(out.command.torque);
     if (options_.tick_hook) options_.tick_hook(k, *sense, out);
-    sim_->ApplyCommand(out.command);
-    last_out = &out;
-    const JointVector& lim = sim_->effort_limits();  // as applied: clipped
-    last_tau = out.command.torque.cwiseMax(-lim).cwiseMin(lim);
+    if (sim_->ApplyCommand(out.command).accepted()) {  // the safe mode's feedforward, as applied
+      const JointVector& lim = sim_->effort_limits();
+      last_tau = out.command.torque.cwiseMax(-lim).cwiseMin(lim);
+    }
 
     // Bookkeeping on the exact state.
     const bool hit = track_truth(t);

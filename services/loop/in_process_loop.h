@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,13 +41,27 @@ struct PushOptions {
 /// sensor samples. The simulator meanwhile does what stork-sim does in realtime mode: it holds the
 /// last command for up to `hold_ticks` ticks (realtime_max_age_ticks), then applies the safe mode
 /// (sim/safe_mode.h, LoopOptions::safe_mode; damping on the sensed joint rates, where stork-sim
-/// uses the true ones) until the controllers run again. commands() holds the torques applied;
-/// the CSV trace has no rows for gap ticks (the controllers produced none).
+/// uses the true ones) until the controllers run again. commands() holds the torques given to the
+/// simulator (which clips them to the URDF limits); the CSV trace, sensor_hook and tick_hook
+/// skip gap ticks (the controllers ran on none).
 struct CommandGap {
   double time = 0.0;   ///< first tick of the gap [s]
   int ticks = 0;       ///< length [ticks]
   int hold_ticks = 3;  ///< ticks of zero-order hold before the safe mode [ticks]
 };
+
+/// A command gap that cannot be run (ValidateCommandGaps).
+struct CommandGapError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+
+/// The tick a gap starts on: time / period, rounded.
+std::uint64_t CommandGapFirstTick(const CommandGap& gap, double period);
+
+/// Throws CommandGapError unless every gap has a finite time, ticks >= 1 and hold_ticks >= 0,
+/// starts on tick 1 or later (the hold needs a command before it) and at least one controller
+/// tick after the previous gap ends, and ends inside a run of `duration` [s] at `period` [s].
+void ValidateCommandGaps(const std::vector<CommandGap>& gaps, double period, double duration);
 
 struct LoopOptions {
   std::string config_dir = "deploy/config";  ///< sim.yaml, estimator.yaml, planner.yaml, wbc.yaml
@@ -58,18 +73,19 @@ struct LoopOptions {
   double hit_time = 6.0;        ///< ball release time [s] (it hits about 0.5 s later)
   double duration = 10.0;       ///< simulated time [s]
   std::optional<PushOptions> push;  ///< a push instead of (or besides) the ball
-  std::vector<CommandGap> command_gaps;  ///< controller stalls, in time order, not overlapping
+  std::vector<CommandGap> command_gaps;  ///< controller stalls (ValidateCommandGaps)
   sim::SafeMode safe_mode = sim::SafeMode::kFeedforwardHold;  ///< during command gaps
   bool stop_on_failure = true;  ///< end the run at the first failed survival criterion
   std::string csv_path;         ///< per-tick traces if not empty
   /// Overrides applied after loading the files (for sweeps and tests).
   std::optional<wbc::WbcConfig> wbc_config;
   std::optional<planner::PlannerConfig> planner_config;
-  /// Called each tick on a copy of the simulator's SensorSample before the estimator sees it
-  /// (the golden recording passes it through its CDR serialisation here). Empty: no copy.
+  /// Called each tick (not in command gaps) on a copy of the simulator's SensorSample before the
+  /// estimator sees it (the golden recording passes it through its CDR serialisation here).
+  /// Empty: no copy.
   std::function<void(SensorSample&)> sensor_hook;
-  /// Called each tick with the sample the estimator saw and the WBC output, before the simulator
-  /// applies out.command.
+  /// Called each tick (not in command gaps) with the sample the estimator saw and the WBC output,
+  /// before the simulator applies out.command.
   std::function<void(std::uint64_t tick, const SensorSample&, const wbc::WbcOutput&)> tick_hook;
 };
 

@@ -63,10 +63,16 @@ int DoMain(int argc, char** argv) {
   app.add_option("--command-gap", gaps,
                  "TIME:TICKS: the controllers stall for TICKS ticks from TIME [s] (a stalled CPU); "
                  "the simulator holds the last command 3 ticks, then its safe mode (repeatable)");
-  app.add_option("--safe-mode", safe_mode, "the simulator's safe mode in command gaps")
-      ->check(CLI::IsMember({"feedforward_hold", "hold", "damping"}))->capture_default_str();
+  CLI::Option* safe_opt =
+      app.add_option("--safe-mode", safe_mode, "the simulator's safe mode in command gaps")
+          ->check(CLI::IsMember({"feedforward_hold", "hold", "damping"}))
+          ->capture_default_str();
   if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
   opt.safe_mode = stork::sim::ParseSafeMode(safe_mode, "--safe-mode");
+  if (safe_opt->count() > 0 && gaps.empty()) {
+    std::cerr << "stork-loop: --safe-mode applies in command gaps only; give --command-gap too\n";
+    return stork::cli::kExitUsage;
+  }
   for (const std::string& g : gaps) {
     stork::loop::CommandGap gap;
     char* end = nullptr;
@@ -81,13 +87,9 @@ int DoMain(int argc, char** argv) {
       ok = *end == '\0' && end != g.c_str() + colon + 1 && n >= 1 && n <= 1000000;
       gap.ticks = static_cast<int>(n);
     }
-    if (ok && !opt.command_gaps.empty()) {
-      const stork::loop::CommandGap& prev = opt.command_gaps.back();
-      ok = gap.time >= prev.time + 1e-3 * prev.ticks;
-    }
     if (!ok) {
       std::cerr << "stork-loop: --command-gap '" << g << "': expected TIME:TICKS with TIME >= 0 [s] "
-                << "and 1 <= TICKS <= 1000000, in time order, not overlapping\n";
+                << "and 1 <= TICKS <= 1000000\n";
       return stork::cli::kExitUsage;
     }
     opt.command_gaps.push_back(gap);
@@ -163,6 +165,9 @@ int DoMain(int argc, char** argv) {
 int main(int argc, char** argv) {
   try {
     return DoMain(argc, argv);
+  } catch (const stork::loop::CommandGapError& e) {  // gaps out of order, overlapping, past the end
+    std::cerr << "stork-loop: --command-gap: " << e.what() << "\n";
+    return stork::cli::kExitUsage;
   } catch (const stork::config::ConfigError& e) {  // a bad sim/estimator/planner/wbc.yaml
     std::cerr << "stork-loop: " << e.what() << "\n";
     return stork::cli::kExitUsage;

@@ -228,6 +228,50 @@ TEST_CASE("command gaps: a 40-tick stall in the lift is survived with the feedfo
   CHECK(pd_failures >= 3);
 }
 
+// The tick structure of a gap, from the torques given to the simulator: the last command
+// (clipped) for hold_ticks ticks, then the safe mode's torque (its PD terms on top of that command),
+// then the controllers' commands again; the check fails if the hold were one tick longer or shorter.
+TEST_CASE("command gaps: hold_ticks of the last command, then the safe mode, then the controllers",
+          "[integration][loop]") {
+  stork::loop::LoopOptions o = Options(stork::wbc::Scheme::kTpmpc, 2.2);
+  o.command_gaps = {{2.0, 40, 3}};
+  stork::loop::InProcessLoop loop(o);
+  loop.set_record_commands(true);
+  const stork::loop::LoopSummary s = loop.Run();
+  REQUIRE(loop.commands().size() == 2200u);
+  CHECK(s.gap_ticks == 40u);
+  const std::size_t g = 2000;
+  const stork::JointVector& lim = loop.simulator().effort_limits();
+  const stork::JointVector last = loop.commands()[g - 1].cwiseMax(-lim).cwiseMin(lim);
+  for (std::size_t k = g; k < g + 3; ++k) {
+    INFO("tick " << k);
+    CHECK((loop.commands()[k].array() == last.array()).all());
+  }
+  // From the 4th tick: PD terms about the angles at that tick (-kd qd there, then kp (q0 - q) too).
+  for (std::size_t k = g + 3; k < g + 40; ++k) {
+    INFO("tick " << k);
+    CHECK_FALSE((loop.commands()[k].array() == last.array()).all());
+    CHECK((loop.commands()[k] - last).cwiseAbs().maxCoeff() < 50.0);  // a hold, not a jump
+  }
+  CHECK_FALSE((loop.commands()[g + 40].array() == loop.commands()[g + 39].array()).all());
+}
+
+TEST_CASE("command gaps: gaps out of order, back to back, before tick 1 or past the run are refused",
+          "[integration][loop]") {
+  using stork::loop::CommandGap;
+  using stork::loop::CommandGapError;
+  using stork::loop::ValidateCommandGaps;
+  const double dt = 1e-3;
+  CHECK_NOTHROW(ValidateCommandGaps({{0.001, 10, 3}, {0.012, 5, 3}, {0.995, 5, 0}}, dt, 1.0));
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.0, 10, 3}}, dt, 1.0), CommandGapError);          // no command yet
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.5, 10, 3}, {0.51, 5, 3}}, dt, 1.0), CommandGapError);  // back to back
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.5, 10, 3}, {0.4, 5, 3}}, dt, 1.0), CommandGapError);   // out of order
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.996, 5, 3}}, dt, 1.0), CommandGapError);         // past the end
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.5, 0, 3}}, dt, 1.0), CommandGapError);
+  CHECK_THROWS_AS(ValidateCommandGaps({{0.5, 5, -1}}, dt, 1.0), CommandGapError);
+  CHECK_THROWS_AS(ValidateCommandGaps({{std::nan(""), 5, 3}}, dt, 1.0), CommandGapError);
+}
+
 TEST_CASE("command gaps: runs with the same gaps give identical command streams", "[integration][loop]") {
   stork::loop::LoopOptions o = Options(stork::wbc::Scheme::kTpmpc, 2.5);
   o.kalman_filter = true;

@@ -173,7 +173,8 @@ std::set<std::string> DataSharingSegments() {
 // "Restart time"), sometimes 2.2-2.3 s (it matches only after the dead participant's lease ran out).
 // Until session 6 the simulator's safe mode was a PD hold without gravity compensation, and one
 // such slow restart ended in a fall, so this case was [!mayfail]; the feedforward hold keeps the
-// robot on one foot through 15 s in the in-process loop (`stork-loop --command-gap 4.5:15000`), and
+// robot on one foot through 15 s in the in-process loop (`stork-loop --duration 20.5
+// --command-gap 4.5:15000`), and
 // 8 of 8 runs of this case passed (one with a 2.3 s restart).
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
           "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",

@@ -91,7 +91,7 @@ TEST_CASE("the robot with zero torques falls and the verdict names the criterion
   CHECK((v.failure == FailureReason::kBodyContact || v.failure == FailureReason::kTorsoTilt));
   const CriterionRecord& c = v.criteria[static_cast<int>(v.failure) - 1];
   CHECK(c.failed);
-  CHECK(c.fail_value > c.limit);  // the description gives the value at the failure, not the last one
+  CHECK(c.fail_value > c.limit);
   CHECK(v.Describe().find(ToString(v.failure)) != std::string::npos);
   CHECK_FALSE(sim.Truth().alive);
   CHECK(sim.Truth().failure == v.failure);

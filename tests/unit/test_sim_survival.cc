@@ -53,6 +53,23 @@ TEST_CASE("swing touchdown after lift-off is the named failure", "[unit][sim]") 
   CHECK(m.verdict().criteria[static_cast<int>(FailureReason::kTorsoTilt) - 1].failed);
 }
 
+TEST_CASE("the failure's description gives the value at the failure, not the last one", "[unit][sim]") {
+  SurvivalConfig c;
+  double t = 0;
+  SurvivalMonitor m = OnRightFoot(c, t);
+  SurvivalInput in = Standing(t);
+  in.normal_force = {30.0, 410.0};  // swing touchdown with 30 N ...
+  m.Update(in);
+  in.time += 1e-3;
+  in.normal_force = {0.0, 440.0};  // ... and the foot up again
+  m.Update(in);
+  const CriterionRecord& r = m.verdict().criteria[static_cast<int>(FailureReason::kSwingTouchdown) - 1];
+  CHECK(r.value == 0.0);
+  CHECK(r.fail_value == 30.0);
+  INFO(m.verdict().Describe());
+  CHECK(m.verdict().Describe().find("(30 > 20)") != std::string::npos);
+}
+
 TEST_CASE("stance slip, stance tilt and body contact are detected", "[unit][sim]") {
   SurvivalConfig c;
   double t = 0;
