@@ -175,7 +175,7 @@ std::set<std::string> DataSharingSegments() {
 // such slow restart ended in a fall, so this case was [!mayfail]; the feedforward hold keeps the
 // robot on one foot through 15 s in the in-process loop (`stork-loop --duration 20.5
 // --command-gap 4.5:15000`), and
-// 8 of 8 runs of this case passed (one with a 2.3 s restart).
+// 9 of 9 runs of this case passed (one with a 2.3 s restart).
 TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the supervisor restarts "
           "the WBC, which resumes the one-foot hold: the robot is still on one foot 5 s later",
           "[system][faults]") {
