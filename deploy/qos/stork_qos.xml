@@ -109,18 +109,24 @@
       </qos>
     </data_reader>
 
-    <!-- Realtime: every process works on the newest sample; an old one is worth nothing, so no
-         retransmission (BEST_EFFORT) and a one-deep history. No DDS deadline on these control-path
+    <!-- Realtime: every process works on the newest sample; an old one is worth nothing, so the
+         readers take no retransmission (BEST_EFFORT) and keep a one-deep history. The writers
+         offer RELIABLE with a 64-deep history (64 ms at 1 kHz) for one reader only: the recorder
+         (stork-bag matches the writer's reliability), which repairs what a stall of its CPU or of
+         a bursting publisher made it miss; a best-effort reader of a reliable writer is sent
+         each sample once and never waits for a repair or blocks the writer (KEEP_LAST). With the
+         BEST_EFFORT writers of session 5, `deploy/stork bagload 0.5` under a 15 ms stall every
+         0.7 s lost 59-153 samples per per-tick topic; with these, none (docs/bag.md). No DDS deadline on these control-path
          streams and no finite liveliness lease either: Fast DDS re-arms the deadline timer and
          asserts reader-side liveliness (a timer restart) on every sample, each a wake-up of its
          event thread per message (measured in docs/dds.md). Per-tick staleness and silent peers are
          detected by the application watchdog (common/dds/watchdog.h) instead, within 5 ms. -->
     <data_writer profile_name="stork_realtime_stream_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
@@ -144,10 +150,10 @@
          whole-millisecond granularity, fired early). -->
     <data_writer profile_name="stork_realtime_monitor_writer">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
@@ -329,10 +335,10 @@
     </data_reader>
     <data_writer profile_name="stork_realtime_stream_writer_udp">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -350,10 +356,10 @@
     </data_reader>
     <data_writer profile_name="stork_realtime_monitor_writer_udp">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>

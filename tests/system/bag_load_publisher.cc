@@ -1,7 +1,7 @@
 // Load publisher for the recorder's "nothing lost" check (docs/bag.md "Load test"): writes all
 // eight Stork topics at --rate (1 kHz) for --duration seconds, through stork_dds's Writer with the
-// profile each real service uses in --mode (realtime by default: BEST_EFFORT KEEP_LAST 1 streams and
-// monitors, reliable events and transient-local reports; docs/dds.md). The writers are grouped as
+// profile each real service uses in --mode (realtime by default: streams and monitors from RELIABLE
+// KEEP_LAST 64 writers, reliable events and transient-local reports; docs/dds.md). The writers are grouped as
 // the services own them, one child process per service (sim: SensorData, GroundTruth,
 // DisturbanceReport; estimator: RobotState; planner: SwingPlan; wbc: JointCommand, WbcDiagnostics;
 // disturb: Disturbance), each with its own participant, shared-memory segment and 1 kHz schedule

@@ -75,14 +75,14 @@ void CopyWithDropAndDuplicate(const std::string& in, const std::string& out, con
 
 }  // namespace
 
-// [!mayfail]: the issue's bar (zero loss) is checked and reported on every run, but it does not
-// hold through a stall of the recorder longer than the writers' KEEP_LAST 1 history covers: the
-// fresh-clone CI run of 13 Dec 2026 (idle 2-vCPU VM) lost 11-12 samples of every topic at the same
-// write index (one ~11 ms stall, the VM's vCPU stalls of docs/realtime.md "Interference"), and a
-// FIFO-95 busy loop of 15 ms every 0.7 s on the recorder's CPU reproduces it (2-4 per stall), with
-// or without data-sharing on the recorder's readers. docs/bag.md "Load test".
+// Until session 6 this case was [!mayfail]: with best-effort realtime writers (KEEP_LAST 1) a
+// stall of the recorder or of a publisher lost samples (a CI run of 13 Dec 2026 lost 11-12 per
+// topic in one ~11 ms VM stall). The realtime writers now offer RELIABLE with a 64-deep history,
+// so the recorder (a reliable reader) repairs what it missed while the controllers' readers stay
+// best effort; under a FIFO-95 15 ms stall every 0.7 s, `deploy/stork bagload 0.5` lost nothing
+// in 3 of 3 runs (was 59-153 per per-tick topic). docs/bag.md "Load test".
 TEST_CASE("stork-bag under load: all eight topics at 1 kHz with the realtime QoS, nothing lost",
-          "[system][!mayfail]") {
+          "[system]") {
   const std::string dir = stork::test::TestLogDir();
   const std::string bag = dir + "/load.mcap";
   const std::string report_file = dir + "/load_report.txt";
@@ -126,10 +126,10 @@ TEST_CASE("stork-bag under load: all eight topics at 1 kHz with the realtime QoS
     CHECK(t.bad_payload == 0);
     CHECK(t.rec_lost == 0);
     CHECK(t.rec_sample_lost_status == 0);
-    // What the realtime services use (deploy/qos/stork_qos.xml): best-effort per-tick streams and
-    // monitors, reliable events and reports; the recorder's channel says the same.
-    const bool event = t.topic == "stork/disturbance" || t.topic == "stork/disturbance_report";
-    CHECK(t.reliability == (event ? "reliable" : "best_effort"));
+    // What the realtime services use (deploy/qos/stork_qos.xml): every writer reliable (the
+    // per-tick streams and monitors for the recorder only, their other readers are best effort;
+    // events and reports for everyone); the recorder's channel says the same.
+    CHECK(t.reliability == "reliable");
     CHECK(t.channel_reliability == t.reliability);
   }
   REQUIRE(check.ok);

@@ -76,14 +76,21 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
       CHECK(p.subscriber()->get_datareader_qos_from_profile(name, qos) == ReturnCode_t::RETCODE_OK);
     }
   }
-  SECTION("realtime streams are best effort, newest only, data-sharing, synchronous") {
+  SECTION("realtime streams: best-effort newest-only readers; writers reliable for the recorder, never blocking") {
     fdds::DataWriterQos w;
     REQUIRE(p.publisher()->get_datawriter_qos_from_profile(
                 stork::dds::WriterProfile(stork::dds::Mode::kRealtime, stork::dds::Flow::kStream),
                 w) == ReturnCode_t::RETCODE_OK);
-    CHECK(w.reliability().kind == fdds::BEST_EFFORT_RELIABILITY_QOS);
-    CHECK(w.history().kind == fdds::KEEP_LAST_HISTORY_QOS);
-    CHECK(w.history().depth == 1);
+    CHECK(w.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
+    CHECK(w.history().kind == fdds::KEEP_LAST_HISTORY_QOS);  // KEEP_LAST: a write never waits for acks
+    CHECK(w.history().depth == 64);
+    fdds::DataReaderQos sr;
+    REQUIRE(p.subscriber()->get_datareader_qos_from_profile(
+                stork::dds::ReaderProfile(stork::dds::Mode::kRealtime, stork::dds::Flow::kStream),
+                sr) == ReturnCode_t::RETCODE_OK);
+    CHECK(sr.reliability().kind == fdds::BEST_EFFORT_RELIABILITY_QOS);
+    CHECK(sr.history().kind == fdds::KEEP_LAST_HISTORY_QOS);
+    CHECK(sr.history().depth == 1);
     CHECK(w.data_sharing().kind() == fdds::AUTO);
     CHECK(w.publish_mode().kind == fdds::SYNCHRONOUS_PUBLISH_MODE);
     CHECK(w.deadline().period == eprosima::fastrtps::c_TimeInfinite);  // watchdog instead
