@@ -528,6 +528,10 @@ class SimProcess {
     const std::int64_t period_ns = static_cast<std::int64_t>(sim_.config().control_period * 1e9 + 0.5);
     const std::uint64_t max_age = static_cast<std::uint64_t>(rt_.realtime_max_age_ticks);
     latency_ns_.reserve(std::min<std::size_t>(max_ticks > 0 ? max_ticks + 1 : 600'000, kMaxLatencySamples));
+    // Pre-fault the record (write every page once, keep the capacity): the run then neither takes
+    // page faults in its ticks nor grows its RSS as the record fills (the soak's < 1 MB bound).
+    latency_ns_.resize(latency_ns_.capacity());
+    latency_ns_.clear();
     if (!AwaitFirstCommand()) return g_stop ? kExitOk : kExitFailure;
     std::int64_t slot = stork::dds::SteadyNowNs();
     bool have_hold = have_warm_hold_;
