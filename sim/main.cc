@@ -371,19 +371,16 @@ class SimProcess {
   void Apply(const stork::msg::JointCommand& cmd, std::uint64_t tick) {
     const auto r = sim_.ApplyCommand(tick, cmd.torque().data(), cmd.torque().size());
     if (r.accepted()) {
-      RememberApplied(cmd);
+      RememberApplied();
     } else {
       spdlog::warn("tick {}: command for tick {} rejected: {}", sim_.tick(), cmd.header().tick(), r.message);
     }
   }
 
-  /// The torques of an accepted command as the simulator applies them (clipped to the URDF
-  /// limits): the feedforward of the next safe-mode episode.
-  void RememberApplied(const stork::msg::JointCommand& cmd) {
-    const stork::JointVector& lim = sim_.effort_limits();
-    for (int j = 0; j < stork::kNumJoints; ++j) {
-      applied_tau_[j] = std::clamp(cmd.torque()[static_cast<std::size_t>(j)], -lim[j], lim[j]);
-    }
+  /// After an accepted command: its torques as the simulator applies them (clipped to the URDF
+  /// limits), the feedforward of the next safe-mode episode.
+  void RememberApplied() {
+    applied_tau_ = sim_.applied_torque();
     have_applied_tau_ = true;
   }
 
@@ -500,13 +497,10 @@ class SimProcess {
       return;
     }
     const stork::SensorSample& s = sim_.Sense();
-    const auto& cfg = sim_.config();
-    const stork::sim::SafeModeGains gains{cfg.stance.kp, cfg.stance.kd, cfg.command.fallback_damping};
     const stork::JointVector tau = stork::sim::SafeModeTorque(
-        rt_.safe_mode, gains, safe_q_, s.joint_position, s.joint_velocity,
-        have_applied_tau_ ? &applied_tau_ : nullptr);
-    for (int j = 0; j < stork::kNumJoints; ++j) safe_tau_[static_cast<std::size_t>(j)] = tau[j];
-    const auto r = sim_.ApplyCommand(k, safe_tau_.data(), safe_tau_.size());
+        rt_.safe_mode, stork::sim::SafeModeGainsOf(sim_.config()), safe_q_, s.joint_position,
+        s.joint_velocity, have_applied_tau_ ? &applied_tau_ : nullptr);
+    const auto r = sim_.ApplyCommand(k, tau.data(), stork::kNumJoints);
     if (!r.accepted()) sim_.ApplyFallback();
   }
 
@@ -576,7 +570,7 @@ class SimProcess {
           spdlog::warn("tick {}: command for tick {} rejected: {}", k, hold_tick, r.message);
         }
         if (applied && hold_tick != k) ++counters_.held_ticks;
-        if (applied) RememberApplied(hold_);
+        if (applied) RememberApplied();
       }
       if (applied && in_safe) {
         in_safe = false;
@@ -739,7 +733,6 @@ class SimProcess {
   std::array<std::uint64_t, kBins> minute_hist_{};
   std::uint64_t minute_samples_ = 0, minute_stale0_ = 0, minute_overruns0_ = 0, minutes_ = 0;
   stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
-  std::array<double, stork::kNumJoints> safe_tau_{};
   stork::JointVector applied_tau_ = stork::JointVector::Zero();  ///< last applied command, clipped [N m]
   bool have_applied_tau_ = false;
   std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]

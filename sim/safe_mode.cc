@@ -21,6 +21,10 @@ SafeMode ParseSafeMode(const std::string& name, const std::string& where) {
                               name + "'");
 }
 
+SafeModeGains SafeModeGainsOf(const SimConfig& config) {
+  return {config.stance.kp, config.stance.kd, config.command.fallback_damping};
+}
+
 JointVector SafeModeTorque(SafeMode mode, const SafeModeGains& gains, const JointVector& q_hold,
                            const JointVector& q, const JointVector& qd, const JointVector* feedforward) {
   if (mode == SafeMode::kDamping) return -gains.damping * qd;

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "sim/sim_config.h"
 #include "types/robot_types.h"
 
 namespace stork::sim {
@@ -32,6 +33,9 @@ struct SafeModeGains {
   double kd = 6.0;         ///< PD hold damping [N m s/rad] (sim.yaml stance.kd)
   double damping = 3.0;    ///< kDamping: joint damping [N m s/rad] (sim.yaml command.fallback_damping)
 };
+
+/// The gains of `config` (stance.kp / kd, command.fallback_damping).
+SafeModeGains SafeModeGainsOf(const SimConfig& config);
 
 /// The safe-mode torque [N m] for joint angles `q` [rad] and velocities `qd` [rad/s], holding
 /// `q_hold` [rad] (the angles when the safe mode began). `feedforward` [N m]: the last applied

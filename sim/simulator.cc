@@ -710,6 +710,8 @@ const SimConfig& Simulator::config() const { return impl_->config_; }
 const Verdict& Simulator::verdict() const { return impl_->survival_.verdict(); }
 const JointVector& Simulator::effort_limits() const { return impl_->effort_; }
 
+const JointVector& Simulator::applied_torque() const { return impl_->tau_; }
+
 Eigen::Vector3d Simulator::BallPosition() const {
   return ToEigen(impl_->ball_.getBodyOriginLocation(impl_->integ_->getAdvancedState()));
 }

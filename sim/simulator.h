@@ -199,6 +199,9 @@ class Simulator {
 
   /// URDF effort limits in message order [N m].
   const JointVector& effort_limits() const;
+  /// The torques set for the current tick [N m]: after an accepted ApplyCommand the command's, as
+  /// clipped to the effort limits; else the fallback damping (after ApplyFallback or Step).
+  const JointVector& applied_torque() const;
   /// Position of the pendulum ball centre in W [m] (parked far away when no ball is active).
   Eigen::Vector3d BallPosition() const;
 

@@ -191,8 +191,7 @@ LoopSummary InProcessLoop::Run() {
   int gap_hold_ticks = 0;
   bool in_safe = false;
   JointVector safe_q = JointVector::Zero(), last_tau = JointVector::Zero();
-  const sim::SafeModeGains safe_gains{sim_config_.stance.kp, sim_config_.stance.kd,
-                                      sim_config_.command.fallback_damping};
+  const sim::SafeModeGains safe_gains = sim::SafeModeGainsOf(sim_config_);
   // One-foot time, hold time, excursion and recovery samples from the exact state; whether the
   // ball (or push) has made contact.
   const auto track_truth = [&](double t) {
@@ -210,6 +209,18 @@ LoopSummary InProcessLoop::Run() {
       recovery.push_back(r);
     }
     return hit;
+  };
+  // Steps the simulator; false ends the run (a fall that breaks the integrator, or the first
+  // failed criterion with stop_on_failure).
+  const auto step = [&]() {
+    try {
+      sim_->Step();
+    } catch (const std::exception& e) {
+      sum.failure_detail = e.what();
+      sim_error = true;
+      return false;
+    }
+    return !(options_.stop_on_failure && !sim_->verdict().alive);
   };
   for (std::uint64_t k = 0; k < n_ticks; ++k) {
     const double t = sim_->time();
@@ -263,14 +274,7 @@ LoopSummary InProcessLoop::Run() {
       sim_->ApplyCommand(k, tau.data(), kNumJoints);
       if (record_commands_) commands_.push_back(tau);
       track_truth(t);
-      try {
-        sim_->Step();
-      } catch (const std::exception& e) {
-        sum.failure_detail = e.what();
-        sim_error = true;
-        break;
-      }
-      if (options_.stop_on_failure && !sim_->verdict().alive) break;
+      if (!step()) break;
       continue;
     }
     // SensorData k -> RobotState k -> SwingPlan k -> JointCommand k, applied at tick k.
@@ -290,10 +294,7 @@ LoopSummary InProcessLoop::Run() {
     if (out.level1_failed) ++sum.level1_failures;
     if (record_commands_) commands_.push_back(out.command.torque);
     if (options_.tick_hook) options_.tick_hook(k, *sense, out);
-    if (sim_->ApplyCommand(out.command).accepted()) {  // the safe mode's feedforward, as applied
-      const JointVector& lim = sim_->effort_limits();
-      last_tau = out.command.torque.cwiseMax(-lim).cwiseMin(lim);
-    }
+    if (sim_->ApplyCommand(out.command).accepted()) last_tau = sim_->applied_torque();  // feedforward
 
     // Bookkeeping on the exact state.
     const bool hit = track_truth(t);
@@ -385,14 +386,7 @@ LoopSummary InProcessLoop::Run() {
       csv << ',' << R_st.col(2).dot(out.solution.segment<3>(wbc::Layout::Wrench(st) + 3)) << ','
           << sense->foot_wrench[st].torque.z() << ',' << sense->foot_wrench[st].force.z() << '\n';
     }
-    try {
-      sim_->Step();
-    } catch (const std::exception& e) {  // a fall that breaks the integrator ends the run
-      sum.failure_detail = e.what();
-      sim_error = true;
-      break;
-    }
-    if (options_.stop_on_failure && !sim_->verdict().alive) break;
+    if (!step()) break;
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -80,7 +80,7 @@ AfterRestart Run(bool resume) {
   for (int k = 0; k < ticks(kKillTime); ++k) {
     const wbc::WbcOutput& out = first->Step(state());
     REQUIRE(simulator.ApplyCommand(out.command).accepted());
-    last_tau = out.command.torque.cwiseMax(-simulator.effort_limits()).cwiseMin(simulator.effort_limits());
+    last_tau = simulator.applied_torque();
     simulator.Step();
   }
   REQUIRE(first->output().phase == wbc::StandPhase::kHold);
@@ -89,7 +89,7 @@ AfterRestart Run(bool resume) {
   // stork-sim's safe mode, from the joint angles when it began.
   AfterRestart r;
   const stork::JointVector q_hold = simulator.Truth().state.joint_position;
-  const sim::SafeModeGains gains{sc.stance.kp, sc.stance.kd, sc.command.fallback_damping};
+  const sim::SafeModeGains gains = sim::SafeModeGainsOf(sc);
   for (int k = 0; k < ticks(kSafeTime); ++k) {
     const stork::SensorSample& s = simulator.Sense();
     const stork::JointVector tau = sim::SafeModeTorque(sim::SafeMode::kFeedforwardHold, gains, q_hold,

@@ -463,8 +463,10 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
     const int domain = stork::test::TestDomainId(2 + n++);
     // One retry, only for a run in which the machine stopped the controllers for >= 20 ticks (the
     // simulator's longest safe-mode episode): this VM's host stalls vCPUs for up to ~50 ms
-    // (docs/realtime.md "Interference"), and a 30 ms gap in the lift lets the swing foot down. A run
-    // that fails without such a gap, or fails twice, fails the test.
+    // (docs/realtime.md "Interference"); since the simulator's feedforward hold a single 40-tick gap
+    // in the lift is ridden through, longer or repeated ones can still let the swing foot down
+    // (docs/realtime.md "The realtime stance test and the machine's stalls"). A run that fails
+    // without such a gap, or fails twice, fails the test.
     for (int attempt = 1; attempt <= 2; ++attempt) {
       INFO("scheme " << scheme << ", attempt " << attempt);
       setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
