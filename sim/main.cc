@@ -58,18 +58,20 @@ struct RuntimeConfig {
   double startup_timeout = 30.0;        ///< lockstep: wait this long for a commander to match [s]
   int wait_ground_truth_readers = 0;    ///< lockstep: also wait for this many GroundTruth readers
   int wait_sensor_readers = 1;          ///< wait for this many SensorData readers before tick 0
-  int realtime_max_age_ticks = 3;       ///< realtime: oldest command tick still applied (ZOH) [ticks]
+  int realtime_max_age_ticks = stork::sim::kDefaultCommandHoldTicks;  ///< realtime: oldest command tick still applied (ZOH) [ticks]
   int realtime_warmup_ticks = 100;      ///< realtime: first ticks run lockstep-like (see Warmup) [ticks]
   std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
   /// realtime safe mode when no usable command arrives (docs/realtime.md "Safe mode").
   stork::sim::SafeMode safe_mode = stork::sim::SafeMode::kFeedforwardHold;
+  /// feedforward_hold: ticks over which its PD gains rise from 0 (sim/safe_mode.h) [ticks]
+  int safe_mode_ramp_ticks = stork::sim::kDefaultSafeModeRampTicks;
 };
 
 void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   auto root = stork::config::Section::LoadFile(path);
   root.RejectUnknownKeys({"command_timeout", "strict", "startup_timeout", "wait_ground_truth_readers",
                           "wait_sensor_readers", "realtime_max_age_ticks", "realtime_warmup_ticks", "qos_file",
-                          "safe_mode"});
+                          "safe_mode", "safe_mode_ramp_ticks"});
   root.Get("command_timeout", rt.command_timeout, stork::config::Positive());
   root.Get("strict", rt.strict);
   root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
@@ -81,6 +83,7 @@ void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   std::string safe = stork::sim::ToString(rt.safe_mode);
   root.Get("safe_mode", safe);
   rt.safe_mode = stork::sim::ParseSafeMode(safe, path);
+  root.Get("safe_mode_ramp_ticks", rt.safe_mode_ramp_ticks, stork::config::InRange(0, 100000));
   if (!rt.qos_file.empty()) rt.qos_file = root.ResolvePath(rt.qos_file);
 }
 
@@ -361,6 +364,11 @@ class SimProcess {
   }
 
   void FinishTick() {
+    if (!down_logged_ && !sim_.verdict().alive) {  // once, as it happens: runs and tests read it
+      down_logged_ = true;
+      spdlog::warn("tick {}: the robot is down ({}); stale command ticks so far {}", sim_.tick(),
+                   sim_.verdict().Describe(), counters_.stale_command_ticks);
+    }
     if (auto done = sim_.TakeFinishedDisturbance()) {
       spdlog::info("disturbance {} done: impulse {:.3f} N s, {}", done->id, done->impulse_norm,
                    done->message);
@@ -497,9 +505,11 @@ class SimProcess {
       return;
     }
     const stork::SensorSample& s = sim_.Sense();
-    const stork::JointVector tau = stork::sim::SafeModeTorque(
-        rt_.safe_mode, stork::sim::SafeModeGainsOf(sim_.config()), safe_q_, s.joint_position,
-        s.joint_velocity, have_applied_tau_ ? &applied_tau_ : nullptr);
+    stork::sim::SafeModeGains gains = stork::sim::SafeModeGainsOf(sim_.config());
+    gains.ramp_ticks = rt_.safe_mode_ramp_ticks;
+    const stork::JointVector tau =
+        stork::sim::SafeModeTorque(rt_.safe_mode, gains, safe_q_, s.joint_position, s.joint_velocity,
+                                   have_applied_tau_ ? &applied_tau_ : nullptr, k - safe_start_tick_);
     const auto r = sim_.ApplyCommand(k, tau.data(), stork::kNumJoints);
     if (!r.accepted()) sim_.ApplyFallback();
   }
@@ -582,6 +592,7 @@ class SimProcess {
           in_safe = true;
           ++counters_.safe_episodes;
           safe_q_ = sim_.Sense().joint_position;
+          safe_start_tick_ = k;
           const std::uint64_t lag = k - hold_tick;
           counters_.max_safe_detect_ticks = std::max(counters_.max_safe_detect_ticks, lag);
           spdlog::warn("safe mode at tick {} ({}): last command of tick {} ({} ticks ago, arrived "
@@ -591,6 +602,7 @@ class SimProcess {
         } else if (!in_safe) {
           in_safe = true;  // no command yet (cannot happen after AwaitFirstCommand)
           safe_q_ = sim_.Sense().joint_position;
+          safe_start_tick_ = k;
         }
         ++counters_.missing_ticks;
         ApplySafeMode(k);
@@ -731,8 +743,10 @@ class SimProcess {
   static constexpr std::int64_t kBins = 2000;  ///< per-minute latency histogram: 10 us bins to 20 ms
   static constexpr std::uint64_t kTicksPerMinute = 60'000;
   std::array<std::uint64_t, kBins> minute_hist_{};
+  bool down_logged_ = false;  ///< the survival verdict's first failure has been logged
   std::uint64_t minute_samples_ = 0, minute_stale0_ = 0, minute_overruns0_ = 0, minutes_ = 0;
   stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
+  std::uint64_t safe_start_tick_ = 0;  ///< first tick of the current safe-mode episode
   stork::JointVector applied_tau_ = stork::JointVector::Zero();  ///< last applied command, clipped [N m]
   bool have_applied_tau_ = false;
   std::vector<std::int64_t> latency_ns_;  ///< sensor-to-torque latencies [ns]
@@ -760,7 +774,7 @@ int DoMain(int argc, char** argv) {
   app.add_option("--runtime-config", runtime_path,
                  "process settings YAML: command_timeout, strict, startup_timeout, "
                  "wait_ground_truth_readers, realtime_max_age_ticks, realtime_warmup_ticks, "
-                 "qos_file, safe_mode");
+                 "qos_file, safe_mode, safe_mode_ramp_ticks");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
       ->check(stork::cli::NonNegative());

@@ -1,5 +1,6 @@
 #include "safe_mode.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace stork::sim {
@@ -26,10 +27,16 @@ SafeModeGains SafeModeGainsOf(const SimConfig& config) {
 }
 
 JointVector SafeModeTorque(SafeMode mode, const SafeModeGains& gains, const JointVector& q_hold,
-                           const JointVector& q, const JointVector& qd, const JointVector* feedforward) {
+                           const JointVector& q, const JointVector& qd, const JointVector* feedforward,
+                           std::uint64_t episode_tick) {
   if (mode == SafeMode::kDamping) return -gains.damping * qd;
-  JointVector tau = gains.kp * (q_hold - q) - gains.kd * qd;
-  if (mode == SafeMode::kFeedforwardHold && feedforward != nullptr) tau += *feedforward;
+  const bool ff = mode == SafeMode::kFeedforwardHold && feedforward != nullptr;
+  double scale = 1.0;
+  if (ff && gains.ramp_ticks > 0) {
+    scale = std::min(1.0, static_cast<double>(episode_tick + 1) / static_cast<double>(gains.ramp_ticks));
+  }
+  JointVector tau = scale * (gains.kp * (q_hold - q) - gains.kd * qd);
+  if (ff) tau += *feedforward;
   return tau;
 }
 

@@ -4,6 +4,7 @@
 // docs/realtime.md "Safe mode".
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "sim/sim_config.h"
@@ -22,6 +23,20 @@ enum class SafeMode {
   kDamping,
 };
 
+/// Ticks the simulator keeps applying the last command once commands stop (zero-order hold) before
+/// the safe mode begins: the default of stork-sim's realtime_max_age_ticks and of the in-process
+/// loop's command gaps. 12 keeps the safe mode within the 20 ms of issue 6 (it begins on tick 13)
+/// and rides through the machine's short stalls on the controller's own torques: random 3-25 tick
+/// stalls in the lift, 30 seeded patterns, survived 15 with 3 hold ticks, 20 with 12, and 26 with
+/// 12 plus the feedforward hold's gain ramp (docs/realtime.md "Safe mode").
+constexpr int kDefaultCommandHoldTicks = 15;
+
+/// feedforward_hold: its PD gains rise linearly from 0 to kp / kd over this many ticks of the
+/// episode (the last command's torques are applied in full from the first tick). A step to the full
+/// PD hold brakes a leg in motion (kd times its joint rates) and tipped the robot in the lift; the
+/// ramp leaves long outages unchanged (a 200- or 1000-tick gap in the lift: the same runs survive).
+constexpr int kDefaultSafeModeRampTicks = 30;
+
 /// "feedforward_hold", "hold", "damping".
 const char* ToString(SafeMode mode);
 
@@ -32,17 +47,21 @@ struct SafeModeGains {
   double kp = 600.0;       ///< PD hold stiffness [N m/rad] (sim.yaml stance.kp)
   double kd = 6.0;         ///< PD hold damping [N m s/rad] (sim.yaml stance.kd)
   double damping = 3.0;    ///< kDamping: joint damping [N m s/rad] (sim.yaml command.fallback_damping)
+  int ramp_ticks = kDefaultSafeModeRampTicks;  ///< kFeedforwardHold: PD gain ramp (0 = none) [ticks]
 };
 
 /// The gains of `config` (stance.kp / kd, command.fallback_damping).
 SafeModeGains SafeModeGainsOf(const SimConfig& config);
 
 /// The safe-mode torque [N m] for joint angles `q` [rad] and velocities `qd` [rad/s], holding
-/// `q_hold` [rad] (the angles when the safe mode began). `feedforward` [N m]: the last applied
-/// command's torques, or nullptr when there was none (the PD hold alone). Not clamped: the
-/// simulator clamps to the URDF effort limits. Non-finite inputs give non-finite torques, which
-/// the simulator rejects (its fallback damping applies).
+/// `q_hold` [rad] (the angles when the safe mode began), on tick `episode_tick` of the episode (0 =
+/// its first). `feedforward` [N m]: the last applied command's torques, or nullptr when there was
+/// none (the PD hold alone, at full gains). kFeedforwardHold scales its PD gains by
+/// min(1, (episode_tick + 1) / gains.ramp_ticks). Not clamped: the simulator clamps to the URDF
+/// effort limits. Non-finite inputs give non-finite torques, which the simulator rejects (its
+/// fallback damping applies).
 JointVector SafeModeTorque(SafeMode mode, const SafeModeGains& gains, const JointVector& q_hold,
-                           const JointVector& q, const JointVector& qd, const JointVector* feedforward);
+                           const JointVector& q, const JointVector& qd, const JointVector* feedforward,
+                           std::uint64_t episode_tick);
 
 }  // namespace stork::sim

@@ -8,3 +8,11 @@ if(TARGET stork_loop AND TARGET stork_mcap AND TARGET stork_bag_core AND TARGET 
     stork_warnings)
   catch_discover_tests(test_golden_replay PROPERTIES TIMEOUT 300)
 endif()
+
+# `deploy/stork experiment stalls` on a small set: argument errors, summary.json / report.md.
+if(TARGET stork-loop)
+  add_test(NAME "experiment stalls: bad arguments exit 2 naming them; summary.json counts every run"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiments/stalls_check.sh ${STORK_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties("experiment stalls: bad arguments exit 2 naming them; summary.json counts every run"
+                       PROPERTIES TIMEOUT 120)
+endif()

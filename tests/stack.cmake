@@ -1,7 +1,7 @@
 # ---- balance-stack system tests: the four processes over DDS (owner: stack integration) -------
 if(TARGET stork-sim AND TARGET stork-wbc AND TARGET stork-estimator AND TARGET stork-planner
    AND TARGET stork_loop)
-  add_executable(test_stack system/test_stack.cc system/process.cc
+  add_executable(test_stack system/test_stack.cc system/process.cc system/quiet_test_log.cc
     ${STORK_SOURCE_DIR}/services/planner/planner_conversions.cc)
   target_compile_definitions(test_stack PRIVATE
     STORK_SIM_EXE="$<TARGET_FILE:stork-sim>"
@@ -13,5 +13,5 @@ if(TARGET stork-sim AND TARGET stork-wbc AND TARGET stork-estimator AND TARGET s
   target_include_directories(test_stack PRIVATE ${STORK_SOURCE_DIR}/services/planner)
   add_dependencies(test_stack stork-sim stork-wbc stork-estimator stork-planner)
   # Each case bounds itself (lockstep ~60 s, realtime ~20 s on this machine).
-  catch_discover_tests(test_stack PROPERTIES TIMEOUT 240 LABELS system)
+  catch_discover_tests(test_stack PROPERTIES TIMEOUT 420 LABELS system)
 endif()

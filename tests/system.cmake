@@ -6,7 +6,7 @@ if(TARGET stork_sim_core AND TARGET stork-sim)
   target_link_libraries(stork-hold-commander PRIVATE
     stork_sim_core stork_dds stork_log CLI11::CLI11 stork_warnings)
 
-  add_executable(test_system system/test_system.cc system/process.cc)
+  add_executable(test_system system/test_system.cc system/process.cc system/quiet_test_log.cc)
   target_compile_definitions(test_system PRIVATE
     STORK_SIM_EXE="$<TARGET_FILE:stork-sim>"
     STORK_HOLD_COMMANDER_EXE="$<TARGET_FILE:stork-hold-commander>"

@@ -191,7 +191,8 @@ LoopSummary InProcessLoop::Run() {
   int gap_hold_ticks = 0;
   bool in_safe = false;
   JointVector safe_q = JointVector::Zero(), last_tau = JointVector::Zero();
-  const sim::SafeModeGains safe_gains = sim::SafeModeGainsOf(sim_config_);
+  sim::SafeModeGains safe_gains = sim::SafeModeGainsOf(sim_config_);
+  safe_gains.ramp_ticks = options_.safe_mode_ramp_ticks;
   // One-foot time, hold time, excursion and recovery samples from the exact state; whether the
   // ball (or push) has made contact.
   const auto track_truth = [&](double t) {
@@ -268,8 +269,8 @@ LoopSummary InProcessLoop::Run() {
         const SensorSample& s = sim_->Sense();
         if (!in_safe) safe_q = s.joint_position;  // the angles when the safe mode begins
         in_safe = true;
-        tau = sim::SafeModeTorque(options_.safe_mode, safe_gains, safe_q, s.joint_position,
-                                  s.joint_velocity, &last_tau);
+        tau = sim::SafeModeTorque(options_.safe_mode, safe_gains, safe_q, s.joint_position, s.joint_velocity,
+                                  &last_tau, k - gap_first - static_cast<std::uint64_t>(gap_hold_ticks));
       }
       sim_->ApplyCommand(k, tau.data(), kNumJoints);
       if (record_commands_) commands_.push_back(tau);

@@ -47,7 +47,7 @@ struct PushOptions {
 struct CommandGap {
   double time = 0.0;   ///< first tick of the gap [s]
   int ticks = 0;       ///< length [ticks]
-  int hold_ticks = 3;  ///< ticks of zero-order hold before the safe mode [ticks]
+  int hold_ticks = sim::kDefaultCommandHoldTicks;  ///< ticks of zero-order hold before the safe mode [ticks]
 };
 
 /// A command gap that cannot be run (ValidateCommandGaps).
@@ -75,6 +75,8 @@ struct LoopOptions {
   std::optional<PushOptions> push;  ///< a push instead of (or besides) the ball
   std::vector<CommandGap> command_gaps;  ///< controller stalls (ValidateCommandGaps)
   sim::SafeMode safe_mode = sim::SafeMode::kFeedforwardHold;  ///< during command gaps
+  /// feedforward_hold: ticks over which its PD gains rise (stork-sim: safe_mode_ramp_ticks) [ticks]
+  int safe_mode_ramp_ticks = sim::kDefaultSafeModeRampTicks;
   bool stop_on_failure = true;  ///< end the run at the first failed survival criterion
   std::string csv_path;         ///< per-tick traces if not empty
   /// Overrides applied after loading the files (for sweeps and tests).

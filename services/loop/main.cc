@@ -62,19 +62,35 @@ int DoMain(int argc, char** argv) {
   std::string safe_mode = stork::sim::ToString(opt.safe_mode);
   app.add_option("--command-gap", gaps,
                  "TIME:TICKS: the controllers stall for TICKS ticks from TIME [s] (a stalled CPU); "
-                 "the simulator holds the last command 3 ticks, then its safe mode (repeatable)");
+                 "the simulator holds the last command --hold-ticks ticks, then its safe mode (repeatable)");
+  int hold_ticks = stork::loop::CommandGap{}.hold_ticks;
+  CLI::Option* hold_opt =
+      app.add_option("--hold-ticks", hold_ticks,
+                     "in command gaps the simulator applies the last command this many ticks before "
+                     "its safe mode (stork-sim: realtime_max_age_ticks)")
+          ->check(CLI::Range(0, 1000))
+          ->capture_default_str();
+  CLI::Option* ramp_opt =
+      app.add_option("--safe-mode-ramp-ticks", opt.safe_mode_ramp_ticks,
+                     "feedforward_hold: its PD gains rise from 0 over this many ticks (stork-sim: "
+                     "safe_mode_ramp_ticks)")
+          ->check(CLI::Range(0, 100000))
+          ->capture_default_str();
   CLI::Option* safe_opt =
       app.add_option("--safe-mode", safe_mode, "the simulator's safe mode in command gaps")
           ->check(CLI::IsMember({"feedforward_hold", "hold", "damping"}))
           ->capture_default_str();
   if (const auto rc = stork::cli::Parse(app, argc, argv)) return *rc;
   opt.safe_mode = stork::sim::ParseSafeMode(safe_mode, "--safe-mode");
-  if (safe_opt->count() > 0 && gaps.empty()) {
-    std::cerr << "stork-loop: --safe-mode applies in command gaps only; give --command-gap too\n";
-    return stork::cli::kExitUsage;
+  for (const CLI::Option* o : {safe_opt, hold_opt, ramp_opt}) {
+    if (o->count() > 0 && gaps.empty()) {
+      std::cerr << "stork-loop: " << o->get_name() << " applies in command gaps only; give --command-gap too\n";
+      return stork::cli::kExitUsage;
+    }
   }
   for (const std::string& g : gaps) {
     stork::loop::CommandGap gap;
+    gap.hold_ticks = hold_ticks;
     char* end = nullptr;
     const std::size_t colon = g.find(':');
     bool ok = colon != std::string::npos;

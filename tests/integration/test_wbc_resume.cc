@@ -92,8 +92,9 @@ AfterRestart Run(bool resume) {
   const sim::SafeModeGains gains = sim::SafeModeGainsOf(sc);
   for (int k = 0; k < ticks(kSafeTime); ++k) {
     const stork::SensorSample& s = simulator.Sense();
-    const stork::JointVector tau = sim::SafeModeTorque(sim::SafeMode::kFeedforwardHold, gains, q_hold,
-                                                       s.joint_position, s.joint_velocity, &last_tau);
+    const stork::JointVector tau =
+        sim::SafeModeTorque(sim::SafeMode::kFeedforwardHold, gains, q_hold, s.joint_position, s.joint_velocity,
+                            &last_tau, static_cast<std::uint64_t>(k));
     REQUIRE(simulator.ApplyCommand(simulator.tick(), tau.data(), tau.size()).accepted());
     simulator.Step();
     r.min_safe_clearance = std::min(r.min_safe_clearance, SoleClearance(simulator.Truth(), swing, wc.contact));

@@ -145,6 +145,8 @@ TEST_CASE("stork-sim: bad flags and configs exit 2 with a message naming them", 
       {{"--safe-mode", "brake"}, {"--safe-mode", "brake"}},
       {{"--runtime-config", File("rt_safe.yaml", "safe_mode: brake\n")},
        {"rt_safe.yaml", "safe_mode", "feedforward_hold, hold or damping", "brake"}},
+      {{"--runtime-config", File("rt_ramp.yaml", "safe_mode_ramp_ticks: -5\n")},
+       {"rt_ramp.yaml", "safe_mode_ramp_ticks"}},
   };
   for (Case& c : ConfigCases("sim", "--config", "ground_contact", "stiffness", "-3")) cases.push_back(c);
   CheckCases(STORK_SIM_EXE, cases);
@@ -297,6 +299,10 @@ TEST_CASE("stork-loop: bad flags and configs exit 2 with a message naming them",
       {{"--command-gap", "0:5"}, {"--command-gap", "0.000000 s", "starts before tick 1"}},
       {{"--duration", "1", "--command-gap", "0.9:200"}, {"--command-gap", "0.900000 s", "ends after the run (1000 ticks)"}},
       {{"--safe-mode", "hold"}, {"--safe-mode", "--command-gap"}},
+      {{"--hold-ticks", "5"}, {"--hold-ticks", "--command-gap"}},
+      {{"--safe-mode-ramp-ticks", "5"}, {"--safe-mode-ramp-ticks", "--command-gap"}},
+      {{"--command-gap", "2:40", "--hold-ticks", "-1"}, {"--hold-ticks", "-1"}},
+      {{"--command-gap", "2:40", "--safe-mode-ramp-ticks", "x"}, {"--safe-mode-ramp-ticks", "x"}},
       {{"--config-dir", Dir() + "/no_such_dir"}, {"no_such_dir/sim.yaml", "cannot open"}},
       {{"--config-dir", bad_dir}, {bad_dir + "/sim.yaml:3: ground_contact.stifness"}},
   });

@@ -134,7 +134,7 @@ TEST_CASE("stork-bag under load: all eight topics at 1 kHz with the realtime QoS
   }
   REQUIRE(check.ok);
   CHECK(check.messages == check.written);
-  std::printf("bag load: %s", Table(check).c_str());
+  std::printf("summary: bag load: %s", Table(check).c_str());
 
   // The check fails where it should. (1) A writer that wrote one sample more than the file holds.
   PublisherReport more = report;

@@ -28,6 +28,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
 #include <optional>
 #include <regex>
 #include <set>
@@ -150,6 +153,49 @@ void ReachOneFoot(const UpRun& run, std::chrono::milliseconds settle) {
   std::this_thread::sleep_for(settle);
 }
 
+/// Runs a fault case is tried in: the fault's behaviour is judged only on a run in which the robot
+/// was up when the fault came.
+constexpr int kAttempts = 3;
+
+/// Whether the simulator logged a fall ("the robot is down") before the fault, i.e. before now:
+/// such a run says nothing about the fault. This VM's host stalls the services' vCPU for up to
+/// ~50 ms, and stalls in the lift (t ~1.8-3 s, the CoM over the stance sole's inner edge) can let
+/// the robot down (docs/realtime.md "The realtime stance test and the machine's stalls"); the
+/// realtime stance test (test_stack) judges that. Prints why and stops the run if another attempt
+/// follows; FAILs the case after kAttempts such runs.
+bool FellBeforeFault(UpRun& run, const std::string& what, int attempt) {
+  const std::string sim = run.Log("stork-sim");
+  const std::size_t at = sim.find("the robot is down");
+  if (at == std::string::npos) return false;
+  const std::size_t begin = sim.rfind('\n', at) + 1;
+  const std::string line = sim.substr(begin, sim.find('\n', at) - begin);
+  std::printf("summary: %s, attempt %d of %d: the robot fell before the fault (%s)%s\n", what.c_str(),
+              attempt, kAttempts, line.c_str(), attempt < kAttempts ? "; another run" : "");
+  std::fflush(stdout);
+  if (attempt >= kAttempts) {
+    INFO(run.AllLogs());
+    FAIL("the robot fell before the fault in " << kAttempts << " runs: " << line);
+  }
+  run.Down();
+  return true;
+}
+
+/// A run on one foot for the fault `what`: starts `up` (after `before`, e.g. a recorder, each
+/// attempt), waits for the one-foot hold plus `settle`, and tries again (FellBeforeFault) when the
+/// robot fell before the fault could come.
+std::unique_ptr<UpRun> StartOnOneFoot(const std::string& name, int domain, double duration,
+                                      std::chrono::milliseconds settle, const std::string& what,
+                                      const std::function<void()>& before = {}) {
+  std::unique_ptr<UpRun> run;
+  for (int attempt = 1;; ++attempt) {
+    run.reset();
+    if (before) before();
+    run = std::make_unique<UpRun>(name, domain, duration);
+    ReachOneFoot(*run, settle);
+    if (!FellBeforeFault(*run, what, attempt)) return run;
+  }
+}
+
 /// The robot stands at the end of the run (torso upright, CoM high: the simulator's final-state
 /// line). The verdict's first failure is not used: the lift currently trips `swing_touchdown`
 /// in some runs before any fault (docs/realtime.md), which says nothing about the fault.
@@ -184,11 +230,18 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   // robot's state after the restart is read from it, not from the controller's own view.
   const std::string gt_prefix = stork::test::TestLogDir() + "/faults_wbc_ground_truth";
   const std::string bag = gt_prefix + ".mcap";
-  std::remove(bag.c_str());
-  stork::test::ChildProcess recorder(STORK_BAG_EXE, {"record", "-o", bag, "--topics", "stork/ground_truth"},
-                                     {{"STORK_DOMAIN_ID", std::to_string(domain)}}, gt_prefix + "_bag");
-  UpRun run("wbc", domain, 16.0);
-  ReachOneFoot(run, 1500ms);
+  std::unique_ptr<stork::test::ChildProcess> recorder_process;
+  const auto start_recorder = [&] {
+    recorder_process.reset();
+    std::remove(bag.c_str());
+    recorder_process = std::make_unique<stork::test::ChildProcess>(
+        STORK_BAG_EXE, std::vector<std::string>{"record", "-o", bag, "--topics", "stork/ground_truth"},
+        std::map<std::string, std::string>{{"STORK_DOMAIN_ID", std::to_string(domain)}}, gt_prefix + "_bag");
+  };
+  const std::unique_ptr<UpRun> run_process =
+      StartOnOneFoot("wbc", domain, 16.0, 1500ms, "wbc kill", start_recorder);
+  UpRun& run = *run_process;
+  stork::test::ChildProcess& recorder = *recorder_process;
   const std::size_t sim_log_before = run.Log("stork-sim").size();
   const pid_t wbc = run.Pid("stork-wbc");
   REQUIRE(wbc > 0);
@@ -263,7 +316,7 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   CHECK(max_force < 20.0);
   CHECK(max_tilt < 0.5);
   CHECK(SimAlive(summary));
-  std::printf("wbc kill: safe mode %g ticks after the last command; resumed at tick %g in the hold; "
+  std::printf("summary: wbc kill: safe mode %g ticks after the last command; resumed at tick %g in the hold; "
               "%.1f s later swing foot z >= %.3f m, swing load <= %.1f N, torso tilt <= %.3f rad; %s\n",
               *lag, *resumed_tick, 1e-3 * (last_tick - *resumed_tick), min_z, max_force, max_tilt,
               SimAlive(summary) ? "robot up at the end" : "robot down at the end");
@@ -271,8 +324,9 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
 
 TEST_CASE("SIGKILL of stork-planner: stork-wbc takes the wbc-only reference within 20 ticks, the "
           "robot stays up, the restarted planner is used again", "[system][faults]") {
-  UpRun run("planner", stork::test::TestDomainId(1), 14.0);
-  ReachOneFoot(run, 1500ms);
+  const std::unique_ptr<UpRun> run_process =
+      StartOnOneFoot("planner", stork::test::TestDomainId(1), 14.0, 1500ms, "planner kill");
+  UpRun& run = *run_process;
   const pid_t planner = run.Pid("stork-planner");
   REQUIRE(planner > 0);
   const std::size_t wbc_before = run.Log("stork-wbc").size();
@@ -293,14 +347,15 @@ TEST_CASE("SIGKILL of stork-planner: stork-wbc takes the wbc-only reference with
   const auto lost_ticks = Number(run.Log("stork-wbc"), R"(planner lost\s+\d+ episodes, (\d+) ticks)");
   REQUIRE(lost_ticks);
   CHECK(*lost_ticks > 0);
-  std::printf("planner kill: wbc-only reference %g ticks after the newest plan, for %g ticks; robot %s\n",
+  std::printf("summary: planner kill: wbc-only reference %g ticks after the newest plan, for %g ticks; robot %s\n",
               *age, *lost_ticks, SimAlive(summary) ? "up" : "down");
 }
 
 TEST_CASE("SIGKILL of stork-estimator: stork-wbc stops commanding, the simulator's safe mode "
           "within 20 ticks", "[system][faults]") {
-  UpRun run("estimator", stork::test::TestDomainId(0), 12.0);
-  ReachOneFoot(run, 1500ms);
+  const std::unique_ptr<UpRun> run_process =
+      StartOnOneFoot("estimator", stork::test::TestDomainId(0), 12.0, 1500ms, "estimator kill");
+  UpRun& run = *run_process;
   const pid_t est = run.Pid("stork-estimator");
   REQUIRE(est > 0);
   const std::size_t sim_before = run.Log("stork-sim").size();
@@ -325,14 +380,15 @@ TEST_CASE("SIGKILL of stork-estimator: stork-wbc stops commanding, the simulator
   CHECK(*last_cmd <= *last_state);
   CHECK(run.Log("supervisor").find("stork-estimator (pid " + std::to_string(est) + ") is gone") !=
         std::string::npos);
-  std::printf("estimator kill: safe mode %g ticks after the last command (last state tick %g)\n", *lag,
+  std::printf("summary: estimator kill: safe mode %g ticks after the last command (last state tick %g)\n", *lag,
               *last_state);
 }
 
 TEST_CASE("late data: a bounded CPU hog beside the services - late ticks counted and the robot stands",
           "[system][faults]") {
-  UpRun run("hog", stork::test::TestDomainId(1), 14.0);
-  ReachOneFoot(run, 500ms);
+  const std::unique_ptr<UpRun> run_process =
+      StartOnOneFoot("hog", stork::test::TestDomainId(1), 14.0, 500ms, "cpu hog");
+  UpRun& run = *run_process;
   // The hog: one thread on CPU 0 (the services' CPU when pinned), SCHED_FIFO 75 (above the
   // estimator and planner, below the WBC and the simulator) if permitted, in bursts of 2 ms busy /
   // 8 ms idle, for 6 s; plus one normal-priority thread spinning on every CPU for the same time.
@@ -380,7 +436,7 @@ TEST_CASE("late data: a bounded CPU hog beside the services - late ticks counted
   // Each 2 ms burst can delay the pipeline by about its length: a bound on the late ticks it can
   // cause (with the machine's own background), far below a broken pipeline's (every tick).
   CHECK(*stale <= 5.0 * static_cast<double>(bursts.load()) + 0.02 * *ticks);
-  std::printf("cpu hog: %ld bursts; stale command ticks %g, simulator overruns %g of %g ticks; robot %s\n",
+  std::printf("summary: cpu hog: %ld bursts; stale command ticks %g, simulator overruns %g of %g ticks; robot %s\n",
               bursts.load(), *stale, *overruns, *ticks, SimAlive(summary) ? "up" : "down");
 }
 

@@ -212,7 +212,7 @@ TEST_CASE("simulator and controllers on two hosts joined by a 0.2 ms link hold t
   REQUIRE(stale);
   REQUIRE(ticks);
   const std::size_t lat = out.find("sensor-to-torque");
-  std::printf("two hosts, 0.2 ms link: %.0f ticks, stale command ticks %.0f; %s; wire %.0f / %.0f frames\n",
+  std::printf("summary: two hosts, 0.2 ms link: %.0f ticks, stale command ticks %.0f; %s; wire %.0f / %.0f frames\n",
               *ticks, *stale,
               lat == std::string::npos ? "" : out.substr(lat, out.find('\n', lat) - lat).c_str(),
               *a_to_b, *b_to_a);
