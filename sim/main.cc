@@ -364,10 +364,11 @@ class SimProcess {
   }
 
   void FinishTick() {
-    if (!down_logged_ && !sim_.verdict().alive) {  // once, as it happens: runs and tests read it
-      down_logged_ = true;
-      spdlog::warn("tick {}: the robot is down ({}); stale command ticks so far {}", sim_.tick(),
-                   sim_.verdict().Describe(), counters_.stale_command_ticks);
+    if (!verdict_logged_ && !sim_.verdict().alive) {  // once, as it happens: runs and tests read it
+      verdict_logged_ = true;
+      spdlog::warn("tick {}: survival verdict {}; stale command ticks so far {}, in the last {} ticks {}",
+                   sim_.tick(), sim_.verdict().Describe(), counters_.stale_command_ticks, kRecentTicks,
+                   recent_stale_count_);
     }
     if (auto done = sim_.TakeFinishedDisturbance()) {
       spdlog::info("disturbance {} done: impulse {:.3f} N s, {}", done->id, done->impulse_norm,
@@ -608,11 +609,17 @@ class SimProcess {
         ApplySafeMode(k);
       }
       // Age of the applied command; after the first command, a safe-mode tick counts as stale.
+      bool stale = false;
       if (have_hold) {
         const std::uint64_t age = k >= hold_tick ? k - hold_tick : 0;
         if (applied) counters_.max_command_age = std::max(counters_.max_command_age, age);
-        if (!applied || age > kStaleCommandTicks) ++counters_.stale_command_ticks;
+        stale = !applied || age > kStaleCommandTicks;
+        if (stale) ++counters_.stale_command_ticks;
       }
+      // The stale ticks of the last kRecentTicks (the survival-failure line reports them).
+      std::uint8_t& slot_stale = recent_stale_[k % kRecentTicks];
+      recent_stale_count_ += static_cast<int>(stale) - static_cast<int>(slot_stale);
+      slot_stale = stale ? 1 : 0;
       if (in_safe) command_watch_.CheckSilence(now);
       const int writers = node_.command.events().matched;
       if (writers != last_writers) {
@@ -743,7 +750,10 @@ class SimProcess {
   static constexpr std::int64_t kBins = 2000;  ///< per-minute latency histogram: 10 us bins to 20 ms
   static constexpr std::uint64_t kTicksPerMinute = 60'000;
   std::array<std::uint64_t, kBins> minute_hist_{};
-  bool down_logged_ = false;  ///< the survival verdict's first failure has been logged
+  bool verdict_logged_ = false;  ///< the survival verdict's first failure has been logged
+  static constexpr std::uint64_t kRecentTicks = 500;  ///< window of recent_stale_ [ticks]
+  std::array<std::uint8_t, kRecentTicks> recent_stale_{};  ///< realtime: tick k % 500 was stale
+  int recent_stale_count_ = 0;                            ///< ones in recent_stale_
   std::uint64_t minute_samples_ = 0, minute_stale0_ = 0, minute_overruns0_ = 0, minutes_ = 0;
   stork::JointVector safe_q_ = stork::JointVector::Zero();  ///< PD-hold target of the safe mode
   std::uint64_t safe_start_tick_ = 0;  ///< first tick of the current safe-mode episode

@@ -25,16 +25,18 @@ enum class SafeMode {
 
 /// Ticks the simulator keeps applying the last command once commands stop (zero-order hold) before
 /// the safe mode begins: the default of stork-sim's realtime_max_age_ticks and of the in-process
-/// loop's command gaps. 12 keeps the safe mode within the 20 ms of issue 6 (it begins on tick 13)
-/// and rides through the machine's short stalls on the controller's own torques: random 3-25 tick
-/// stalls in the lift, 30 seeded patterns, survived 15 with 3 hold ticks, 20 with 12, and 26 with
-/// 12 plus the feedforward hold's gain ramp (docs/realtime.md "Safe mode").
+/// loop's command gaps. With 15 the safe mode begins on the 16th tick without a command, inside
+/// issue 6's 20 ms with a margin, and short stalls of the machine are bridged by the controller's
+/// own torques. `deploy/stork experiment stalls` (seeded stalls in the lift, docs/realtime.md "Safe
+/// mode"): 3-25 tick stalls, 30 patterns: 15 survived with 3 hold ticks, 19 with 15, 28 with 15 and
+/// the gain ramp below; 89 runs of all families: 58, 67, 75.
 constexpr int kDefaultCommandHoldTicks = 15;
 
 /// feedforward_hold: its PD gains rise linearly from 0 to kp / kd over this many ticks of the
-/// episode (the last command's torques are applied in full from the first tick). A step to the full
-/// PD hold brakes a leg in motion (kd times its joint rates) and tipped the robot in the lift; the
-/// ramp leaves long outages unchanged (a 200- or 1000-tick gap in the lift: the same runs survive).
+/// episode (the last command's torques are applied in full from the first tick; full stiffness 45
+/// ticks after the last command with the hold above). A step to the full PD hold brakes a leg in
+/// motion (kd times its joint rates) and tipped the robot in the lift; long outages are not worse
+/// (one 1000-tick stall at 13 times in the lift: 4 survived with and without it).
 constexpr int kDefaultSafeModeRampTicks = 30;
 
 /// "feedforward_hold", "hold", "damping".

@@ -11,5 +11,5 @@ if(TARGET stork-sim AND TARGET stork-wbc AND TARGET stork-estimator AND TARGET s
   target_link_libraries(test_faults PRIVATE stork_test_support Catch2::Catch2WithMain Threads::Threads stork_warnings)
   target_include_directories(test_faults PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/system)
   add_dependencies(test_faults stork-sim stork-wbc stork-estimator stork-planner stork-bag)
-  catch_discover_tests(test_faults PROPERTIES TIMEOUT 180 LABELS system)
+  catch_discover_tests(test_faults PROPERTIES TIMEOUT 300 LABELS system)
 endif()

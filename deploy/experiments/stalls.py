@@ -17,8 +17,9 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import exp_common as ec  # noqa: E402
 
-# hold:ramp pairs: the session-6 default (3 ticks, full gains at once), the ZOH alone, the default.
-CONFIGS = "3:0,12:0,15:30"
+# hold:ramp pairs: session 6's setting (3 ticks, full gains at once), the default hold with full
+# gains at once, the default (15-tick hold, 30-tick gain ramp).
+CONFIGS = "3:0,15:0,15:30"
 DURATION = 5.0  # simulated [s]: the lift ends ~3.0 s, the hold is reached
 SINGLE_TIMES = [1.85, 1.95, 2.05, 2.15, 2.25, 2.35, 2.45, 2.55, 2.65, 2.75, 2.85, 2.95, 3.5]
 
@@ -73,7 +74,8 @@ def configs(text):
             raise argparse.ArgumentTypeError(f"expected HOLD:RAMP pairs of integers, got '{item}'")
         if hold < 0 or ramp < 0:
             raise argparse.ArgumentTypeError(f"HOLD and RAMP must be >= 0, got '{item}'")
-        out.append((hold, ramp))
+        if (hold, ramp) not in out:  # each configuration once (runs are named by it)
+            out.append((hold, ramp))
     return out
 
 
@@ -104,8 +106,9 @@ def main(argv=None):
         tag = f"h{h}_r{r}_{name.replace(' ', '_')}_{i}"
         j = os.path.join(runs_dir, tag + ".json")
         cmd = [os.path.join(ec.BIN, "stork-loop"), "--scheme", "tpmpc", "--estimator", a.estimator,
-               "--duration", str(DURATION), "--config-dir", ec.CONFIG, "--json", j,
-               "--hold-ticks", str(h), "--safe-mode-ramp-ticks", str(r)]
+               "--duration", str(DURATION), "--config-dir", ec.CONFIG, "--json", j]
+        if p:  # a pattern can be empty (no stall before 3.5 s); stork-loop takes these with gaps only
+            cmd += ["--hold-ticks", str(h), "--safe-mode-ramp-ticks", str(r)]
         for t, n in p:
             cmd += ["--command-gap", f"{t:.3f}:{n}"]
         s = ec.run_json(cmd, j, progress, tag)

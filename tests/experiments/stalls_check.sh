@@ -9,14 +9,12 @@ trap 'rm -rf "$out"' EXIT
 py=/usr/bin/python3; [[ -x "$py" ]] || py="$(command -v python3)"
 script="$root/deploy/experiments/stalls.py"
 
-for bad in "--configs 3:x" "--configs -1:0" "--short -1" "--single-times 9"; do
+for bad in "--configs 3:x" "--configs=-1:0" "--short=-1" "--single-times 9"; do
   # shellcheck disable=SC2086
-  if STORK_BUILD_DIR="$build" STORK_RESULTS_DIR="$out" "$py" "$script" $bad >"$out/bad.out" 2>&1; then
-    echo "FAIL: '$bad' was accepted"; exit 1
-  fi
-  rc=0; STORK_BUILD_DIR="$build" STORK_RESULTS_DIR="$out" "$py" "$script" $bad >/dev/null 2>&1 || rc=$?
+  rc=0; STORK_BUILD_DIR="$build" STORK_RESULTS_DIR="$out" "$py" "$script" $bad >"$out/bad.out" 2>&1 || rc=$?
   [[ $rc == 2 ]] || { echo "FAIL: '$bad' exited $rc, expected 2"; exit 1; }
-  grep -q "error: argument ${bad%% *}" "$out/bad.out" || { echo "FAIL: '$bad': no message naming it"; cat "$out/bad.out"; exit 1; }
+  flag="${bad%% *}"; flag="${flag%%=*}"
+  grep -q "error: argument $flag" "$out/bad.out" || { echo "FAIL: '$bad': no message naming it"; cat "$out/bad.out"; exit 1; }
 done
 
 STORK_BUILD_DIR="$build" STORK_RESULTS_DIR="$out" STORK_EXP_WORKERS=2 \

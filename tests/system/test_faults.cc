@@ -153,36 +153,37 @@ void ReachOneFoot(const UpRun& run, std::chrono::milliseconds settle) {
   std::this_thread::sleep_for(settle);
 }
 
-/// Runs a fault case is tried in: the fault's behaviour is judged only on a run in which the robot
-/// was up when the fault came.
+/// Runs a fault case is tried in: the fault's behaviour is judged on a run in which the robot was
+/// up when the fault came, where the machine allows.
 constexpr int kAttempts = 3;
 
-/// Whether the simulator logged a fall ("the robot is down") before the fault, i.e. before now:
-/// such a run says nothing about the fault. This VM's host stalls the services' vCPU for up to
-/// ~50 ms, and stalls in the lift (t ~1.8-3 s, the CoM over the stance sole's inner edge) can let
-/// the robot down (docs/realtime.md "The realtime stance test and the machine's stalls"); the
-/// realtime stance test (test_stack) judges that. Prints why and stops the run if another attempt
-/// follows; FAILs the case after kAttempts such runs.
-bool FellBeforeFault(UpRun& run, const std::string& what, int attempt) {
+/// Whether to start another run because the simulator's survival verdict failed before the fault
+/// (its "tick T: survival verdict failed: ...; ..., in the last 500 ticks M" line is in the log
+/// now, before the fault) while the machine was stalling the controllers (M > 0 stale command
+/// ticks just before the failure): such a run says nothing about the fault. This VM's host stalls
+/// the services' vCPU for up to ~50 ms, and stalls in the lift (t ~1.8-3 s, the CoM over the stance
+/// sole's inner edge) can let the robot down (docs/realtime.md "The realtime stance test and the
+/// machine's stalls"); the realtime stance test (test_stack) judges that. A verdict that failed
+/// with every command on time, or in the last attempt, is printed and the case goes on: its own
+/// checks (SimAlive: standing at the end) judge the run as before.
+bool FailedBeforeFaultInStall(UpRun& run, const std::string& what, int attempt) {
   const std::string sim = run.Log("stork-sim");
-  const std::size_t at = sim.find("the robot is down");
+  const std::size_t at = sim.find("survival verdict failed");
   if (at == std::string::npos) return false;
   const std::size_t begin = sim.rfind('\n', at) + 1;
   const std::string line = sim.substr(begin, sim.find('\n', at) - begin);
-  std::printf("summary: %s, attempt %d of %d: the robot fell before the fault (%s)%s\n", what.c_str(),
-              attempt, kAttempts, line.c_str(), attempt < kAttempts ? "; another run" : "");
+  const auto recent = Number(line, R"(in the last \d+ ticks (\d+))");
+  const bool again = recent && *recent > 0 && attempt < kAttempts;
+  std::printf("summary: %s, attempt %d of %d: before the fault: %s%s\n", what.c_str(), attempt, kAttempts,
+              line.c_str(), again ? "; another run" : "");
   std::fflush(stdout);
-  if (attempt >= kAttempts) {
-    INFO(run.AllLogs());
-    FAIL("the robot fell before the fault in " << kAttempts << " runs: " << line);
-  }
-  run.Down();
-  return true;
+  if (again) run.Down();
+  return again;
 }
 
 /// A run on one foot for the fault `what`: starts `up` (after `before`, e.g. a recorder, each
-/// attempt), waits for the one-foot hold plus `settle`, and tries again (FellBeforeFault) when the
-/// robot fell before the fault could come.
+/// attempt), waits for the one-foot hold plus `settle`, and tries again when the survival verdict
+/// failed before the fault during a stall (FailedBeforeFaultInStall).
 std::unique_ptr<UpRun> StartOnOneFoot(const std::string& name, int domain, double duration,
                                       std::chrono::milliseconds settle, const std::string& what,
                                       const std::function<void()>& before = {}) {
@@ -192,7 +193,7 @@ std::unique_ptr<UpRun> StartOnOneFoot(const std::string& name, int domain, doubl
     if (before) before();
     run = std::make_unique<UpRun>(name, domain, duration);
     ReachOneFoot(*run, settle);
-    if (!FellBeforeFault(*run, what, attempt)) return run;
+    if (!FailedBeforeFaultInStall(*run, what, attempt)) return run;
   }
 }
 

@@ -137,6 +137,24 @@ long LongestSafeModeEpisode(const std::string& out) {
   return longest;
 }
 
+/// From the simulator's log line of the tick its survival verdict failed ("survival verdict
+/// failed: ...; stale command ticks so far N, in the last 500 ticks M"): M, the stale ticks just
+/// before the failure; nullopt if the verdict never failed.
+std::optional<long> StaleTicksBeforeFailure(const std::string& err) {
+  static const std::regex line(R"(survival verdict failed[^\n]*in the last \d+ ticks (\d+))");
+  std::smatch m;
+  if (!std::regex_search(err, m, line)) return std::nullopt;
+  return std::stol(m[1]);
+}
+
+/// Whether a failed realtime run gets another: only if the robot's survival verdict failed while
+/// the machine was stalling the controllers (a stale command tick in the 500 ticks before the
+/// failure). A run in which the robot stood, or fell with every command on time, is judged.
+bool FellDuringStall(const std::string& err) {
+  const std::optional<long> recent = StaleTicksBeforeFailure(err);
+  return recent && *recent > 0;
+}
+
 /// stork-sim in realtime for `duration` s under `deploy/stork up`'s realtime scheduling.
 std::unique_ptr<ChildProcess> StartRealtimeSim(int domain, double duration, const std::string& logs) {
   const RtCommand sc = Rt(STORK_SIM_EXE,
@@ -392,8 +410,8 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
   const std::string planner_cfg = DerivedPlannerConfig(stork::test::TestLogDir());
 
   // Up to 3 runs, a further one only after a run in which the robot fell while the machine
-  // stalled the controllers (stale command ticks > 0; see the realtime stance test below): latency
-  // and staleness are judged on a run in which the robot stood.
+  // stalled the controllers (FellDuringStall; see the realtime stance test below): latency and
+  // staleness are judged on a run in which the robot stood.
   constexpr int kAttempts = 3;
   for (int attempt = 1; attempt <= kAttempts; ++attempt) {
     INFO("attempt " << attempt);
@@ -437,9 +455,10 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
                 out.substr(line, out.find('\n', line) - line).c_str());
     std::fflush(stdout);
     const bool standing = out.find(" standing\n") != std::string::npos;  // the simulator's final-state line
-    if (!standing && *stale > 0.0 && attempt < kAttempts) {
-      std::printf("summary: realtime stack, attempt %d of %d: the robot fell with %.0f stale command ticks "
-                  "(the machine stalled the controllers); another run\n", attempt, kAttempts, *stale);
+    if (!standing && FellDuringStall(sim.Stderr()) && attempt < kAttempts) {
+      std::printf("summary: realtime stack, attempt %d of %d: the robot fell with %ld stale command ticks in "
+                  "the 500 ticks before (the controllers were stalled); another run\n",
+                  attempt, kAttempts, *StaleTicksBeforeFailure(sim.Stderr()));
       std::fflush(stdout);
       continue;
     }
@@ -476,12 +495,13 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
   int n = 0;
   for (const std::string scheme : {"tpmpc", "wbc-only"}) {
     const int domain = stork::test::TestDomainId(2 + n++);
-    // Up to kAttempts runs, a further one only after a run that failed while the machine stalled
-    // the controllers (stale command ticks > 0: a command applied more than 2 ticks late, or the
-    // safe mode): this VM's host stalls vCPUs for up to ~50 ms (docs/realtime.md "Interference"),
-    // and stalls in the lift, where the CoM is over the stance sole's inner edge, can let the robot
-    // down (docs/realtime.md "The realtime stance test and the machine's stalls"). A run that fails
-    // with no stale tick, or kAttempts failed runs, fail the test.
+    // Up to kAttempts runs, a further one only after a run whose survival verdict failed while the
+    // machine stalled the controllers (FellDuringStall: a stale command tick, applied more than 2
+    // ticks late or the safe mode, in the 500 ticks before the failure): this VM's host stalls
+    // vCPUs for up to ~50 ms (docs/realtime.md "Interference"), and stalls in the lift, where the
+    // CoM is over the stance sole's inner edge, can let the robot down (docs/realtime.md "The
+    // realtime stance test and the machine's stalls"). A run in which the robot stood but missed a
+    // bound, one that fell with every command on time, or kAttempts failed runs fail the test.
     constexpr int kAttempts = 3;
     for (int attempt = 1; attempt <= kAttempts; ++attempt) {
       INFO("scheme " << scheme << ", attempt " << attempt);
@@ -566,10 +586,10 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
                       static_cast<double>(used) >= 0.2 * 1000.0 * (hold_s - 1.0) && max_error <= 0.005 &&
                       out.find("verdict               alive") != std::string::npos &&
                       out.find(" standing\n") != std::string::npos;
-      const auto stale = SummaryNumber(out, R"(stale command ticks\s+(\d+))");
-      if (!ok && attempt < kAttempts && stale && *stale > 0.0) {
-        std::printf("summary: realtime stance, %s: attempt %d of %d failed with %.0f stale command ticks (the "
-                    "machine stalled the controllers); another run\n", scheme.c_str(), attempt, kAttempts, *stale);
+      if (!ok && attempt < kAttempts && FellDuringStall(sim.Stderr())) {
+        std::printf("summary: realtime stance, %s: attempt %d of %d: the survival verdict failed with %ld stale "
+                    "command ticks in the 500 ticks before (the controllers were stalled); another run\n",
+                    scheme.c_str(), attempt, kAttempts, *StaleTicksBeforeFailure(sim.Stderr()));
         std::fflush(stdout);
         continue;
       }
