@@ -146,7 +146,8 @@ class SimProcess {
       : rt_(rt),
         sim_(config),
         node_(Options(rt)),
-        command_watch_("stork/joint_command", WatchLimits(rt)) {}
+        command_watch_("stork/joint_command", WatchLimits(rt)),
+        safe_gains_(SafeGains(config, rt)) {}
 
   int Run() {
     if (!WaitForPeers()) return kExitFailure;
@@ -182,6 +183,13 @@ class SimProcess {
     // 1 s and abort it (docs/realtime.md, "A killed peer and shared memory").
     o.memory = stork::dds::Memory::kIsolated;
     return o;
+  }
+
+  /// The safe mode's gains: sim.yaml's (SafeModeGainsOf) with the runtime config's ramp.
+  static stork::sim::SafeModeGains SafeGains(const stork::sim::SimConfig& config, const RuntimeConfig& rt) {
+    stork::sim::SafeModeGains g = stork::sim::SafeModeGainsOf(config);
+    g.ramp_ticks = rt.safe_mode_ramp_ticks;
+    return g;
   }
 
   static stork::dds::WatchdogLimits WatchLimits(const RuntimeConfig& rt) {
@@ -506,10 +514,8 @@ class SimProcess {
       return;
     }
     const stork::SensorSample& s = sim_.Sense();
-    stork::sim::SafeModeGains gains = stork::sim::SafeModeGainsOf(sim_.config());
-    gains.ramp_ticks = rt_.safe_mode_ramp_ticks;
     const stork::JointVector tau =
-        stork::sim::SafeModeTorque(rt_.safe_mode, gains, safe_q_, s.joint_position, s.joint_velocity,
+        stork::sim::SafeModeTorque(rt_.safe_mode, safe_gains_, safe_q_, s.joint_position, s.joint_velocity,
                                    have_applied_tau_ ? &applied_tau_ : nullptr, k - safe_start_tick_);
     const auto r = sim_.ApplyCommand(k, tau.data(), stork::kNumJoints);
     if (!r.accepted()) sim_.ApplyFallback();
@@ -732,6 +738,7 @@ class SimProcess {
   stork::sim::Simulator sim_;
   SimNode node_;
   stork::dds::StalenessWatchdog command_watch_;
+  const stork::sim::SafeModeGains safe_gains_;  ///< the realtime safe mode's gains (sim.yaml + ramp)
   ShellCounters counters_;
   stork::dds::RejectionCounter disturbance_rejections_;
   stork::msg::SensorData sensor_msg_;

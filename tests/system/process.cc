@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -126,6 +127,22 @@ std::vector<double> CsvColumn(const std::string& path, const std::string& name) 
     else out.push_back(std::strtod(cell.c_str(), nullptr));
   }
   return out;
+}
+
+std::optional<std::string> VerdictFailureLine(const std::string& log) {
+  const std::size_t at = log.find("survival verdict failed");
+  if (at == std::string::npos) return std::nullopt;
+  const std::size_t begin = log.rfind('\n', at) + 1;  // npos + 1 = 0: the first line
+  return log.substr(begin, log.find('\n', at) - begin);
+}
+
+std::optional<long> StaleTicksBeforeFailure(const std::string& log) {
+  const std::optional<std::string> line = VerdictFailureLine(log);
+  if (!line) return std::nullopt;
+  static const std::regex recent(R"(in the last \d+ ticks (\d+))");
+  std::smatch m;
+  if (!std::regex_search(*line, m, recent)) return std::nullopt;
+  return std::stol(m[1]);
 }
 
 }  // namespace stork::test

@@ -69,4 +69,13 @@ std::string TestLogDir();
 /// the file or the column is absent.
 std::vector<double> CsvColumn(const std::string& path, const std::string& name);
 
+/// stork-sim's log line of the tick its survival verdict failed ("tick T: survival verdict failed:
+/// ...; stale command ticks so far N, in the last 500 ticks M", sim/main.cc FinishTick), from
+/// `log` (its stderr or log file); nullopt if the verdict never failed.
+std::optional<std::string> VerdictFailureLine(const std::string& log);
+
+/// M of that line: the stale command ticks in the 500 ticks before the failure; nullopt if the
+/// verdict never failed.
+std::optional<long> StaleTicksBeforeFailure(const std::string& log);
+
 }  // namespace stork::test

@@ -168,14 +168,12 @@ constexpr int kAttempts = 3;
 /// checks (SimAlive: standing at the end) judge the run as before.
 bool FailedBeforeFaultInStall(UpRun& run, const std::string& what, int attempt) {
   const std::string sim = run.Log("stork-sim");
-  const std::size_t at = sim.find("survival verdict failed");
-  if (at == std::string::npos) return false;
-  const std::size_t begin = sim.rfind('\n', at) + 1;
-  const std::string line = sim.substr(begin, sim.find('\n', at) - begin);
-  const auto recent = Number(line, R"(in the last \d+ ticks (\d+))");
+  const std::optional<std::string> line = stork::test::VerdictFailureLine(sim);
+  if (!line) return false;
+  const std::optional<long> recent = stork::test::StaleTicksBeforeFailure(sim);
   const bool again = recent && *recent > 0 && attempt < kAttempts;
   std::printf("summary: %s, attempt %d of %d: before the fault: %s%s\n", what.c_str(), attempt, kAttempts,
-              line.c_str(), again ? "; another run" : "");
+              line->c_str(), again ? "; another run" : "");
   std::fflush(stdout);
   if (again) run.Down();
   return again;

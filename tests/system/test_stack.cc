@@ -137,21 +137,11 @@ long LongestSafeModeEpisode(const std::string& out) {
   return longest;
 }
 
-/// From the simulator's log line of the tick its survival verdict failed ("survival verdict
-/// failed: ...; stale command ticks so far N, in the last 500 ticks M"): M, the stale ticks just
-/// before the failure; nullopt if the verdict never failed.
-std::optional<long> StaleTicksBeforeFailure(const std::string& err) {
-  static const std::regex line(R"(survival verdict failed[^\n]*in the last \d+ ticks (\d+))");
-  std::smatch m;
-  if (!std::regex_search(err, m, line)) return std::nullopt;
-  return std::stol(m[1]);
-}
-
 /// Whether a failed realtime run gets another: only if the robot's survival verdict failed while
 /// the machine was stalling the controllers (a stale command tick in the 500 ticks before the
 /// failure). A run in which the robot stood, or fell with every command on time, is judged.
 bool FellDuringStall(const std::string& err) {
-  const std::optional<long> recent = StaleTicksBeforeFailure(err);
+  const std::optional<long> recent = stork::test::StaleTicksBeforeFailure(err);
   return recent && *recent > 0;
 }
 
@@ -279,6 +269,25 @@ std::size_t FirstDifference(const std::vector<stork::JointVector>& expected,
 }
 
 }  // namespace
+
+// The retries below read stork-sim's survival-verdict line (sim/main.cc FinishTick); its parser on
+// lines in that format, among others, and on a log without one.
+TEST_CASE("stork-sim's survival-verdict line gives the stale ticks before the failure", "[system]") {
+  const std::string log =
+      "[info] running realtime on DDS domain 7\n"
+      "[warning] safe mode at tick 2400 (PD hold ...): last command of tick 2384 (16 ticks ago)\n"
+      "[warning] tick 2521: survival verdict failed: swing_touchdown at t=2.520 s (21.04 > 20); stale "
+      "command ticks so far 131, in the last 500 ticks 76\n"
+      "[info] safe mode ended at tick 2530\n";
+  const std::optional<std::string> line = stork::test::VerdictFailureLine(log);
+  REQUIRE(line);
+  CHECK(line->rfind("[warning] tick 2521: survival verdict failed", 0) == 0);
+  CHECK(line->find('\n') == std::string::npos);
+  CHECK(stork::test::StaleTicksBeforeFailure(log) == 76L);
+  CHECK(stork::test::StaleTicksBeforeFailure(log.substr(log.find("tick 2521"))) == 76L);  // first line
+  CHECK_FALSE(stork::test::VerdictFailureLine("[info] running\n[warning] safe mode at tick 5\n"));
+  CHECK_FALSE(stork::test::StaleTicksBeforeFailure("verdict               alive\n"));
+}
 
 TEST_CASE("four processes in lockstep give the in-process loop's JointCommand stream bit for bit",
           "[system]") {
@@ -458,7 +467,7 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
     if (!standing && FellDuringStall(sim.Stderr()) && attempt < kAttempts) {
       std::printf("summary: realtime stack, attempt %d of %d: the robot fell with %ld stale command ticks in "
                   "the 500 ticks before (the controllers were stalled); another run\n",
-                  attempt, kAttempts, *StaleTicksBeforeFailure(sim.Stderr()));
+                  attempt, kAttempts, *stork::test::StaleTicksBeforeFailure(sim.Stderr()));
       std::fflush(stdout);
       continue;
     }
@@ -589,7 +598,7 @@ TEST_CASE("realtime: on one foot within 5 s, held 30 s with the true CoM within 
       if (!ok && attempt < kAttempts && FellDuringStall(sim.Stderr())) {
         std::printf("summary: realtime stance, %s: attempt %d of %d: the survival verdict failed with %ld stale "
                     "command ticks in the 500 ticks before (the controllers were stalled); another run\n",
-                    scheme.c_str(), attempt, kAttempts, *StaleTicksBeforeFailure(sim.Stderr()));
+                    scheme.c_str(), attempt, kAttempts, *stork::test::StaleTicksBeforeFailure(sim.Stderr()));
         std::fflush(stdout);
         continue;
       }
