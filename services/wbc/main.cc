@@ -126,6 +126,13 @@ class WbcProcess {
     const auto wait = shell_.mode == Mode::kRealtime ? std::chrono::milliseconds(2) : kPoll;
     bool silent = false;
     while (!g_stop) {
+      // Lockstep, tpmpc: the SwingPlan of tick k follows RobotState k (the planner works on it),
+      // so wait for the plan first and take the state after it, already here: this thread then
+      // wakes once per tick instead of twice (docs/dds.md "Lockstep cost"). No plan within the
+      // poll: on to the state as before (SwingFor waits out plan_timeout and reports it).
+      if (shell_.mode == Mode::kLockstep && plan_reader_ && !plan_pending_) {
+        plan_pending_ = plan_reader_->WaitTake(plan_msg_, kPoll);
+      }
       if (!state_reader_.WaitTake(state_msg_, wait)) {
         const std::int64_t now = stork::dds::SteadyNowNs();
         if (state_watch_.CheckSilence(now) && !silent && counters_.states > 0) {
@@ -227,9 +234,12 @@ class WbcProcess {
     const auto until = std::chrono::steady_clock::now() +
                        std::chrono::nanoseconds(static_cast<std::int64_t>(shell_.plan_timeout * 1e9));
     while (!(have_plan_ && plan_tick_ >= k) && !g_stop) {
-      const auto left = until - std::chrono::steady_clock::now();
-      if (left <= std::chrono::nanoseconds::zero()) break;
-      if (!plan_reader_->WaitTake(plan_msg_, std::min<std::chrono::nanoseconds>(left, kPoll))) continue;
+      if (!plan_pending_) {  // else: taken in Run() before this tick's state
+        const auto left = until - std::chrono::steady_clock::now();
+        if (left <= std::chrono::nanoseconds::zero()) break;
+        if (!plan_reader_->WaitTake(plan_msg_, std::min<std::chrono::nanoseconds>(left, kPoll))) continue;
+      }
+      plan_pending_ = false;
       ++counters_.plans;
       if (plan_msg_.header().tick() < k) {
         ++counters_.plan_discarded;
@@ -359,6 +369,7 @@ class WbcProcess {
   stork::planner::SwingPlanResult plan_;
   std::uint64_t plan_tick_ = 0;
   bool have_plan_ = false;
+  bool plan_pending_ = false;  ///< lockstep: plan_msg_ holds a SwingPlan taken but not yet used
   bool plan_lost_ = false;
   wbc::SwingReference reference_;
   wbc::StandPhase last_phase_ = wbc::StandPhase::kDoubleSupport;

@@ -136,6 +136,12 @@ std::optional<std::string> VerdictFailureLine(const std::string& log) {
   return log.substr(begin, log.find('\n', at) - begin);
 }
 
+std::optional<double> FirstNumber(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  if (std::regex_search(text, m, std::regex(pattern))) return std::stod(m[1].str());
+  return std::nullopt;
+}
+
 std::optional<long> StaleTicksBeforeFailure(const std::string& log) {
   const std::optional<std::string> line = VerdictFailureLine(log);
   if (!line) return std::nullopt;

@@ -69,6 +69,10 @@ std::string TestLogDir();
 /// the file or the column is absent.
 std::vector<double> CsvColumn(const std::string& path, const std::string& name);
 
+/// The first capture group of `pattern`'s first match in `text` as a number (a process's summary
+/// or log line); nullopt if nothing matches.
+std::optional<double> FirstNumber(const std::string& text, const std::string& pattern);
+
 /// stork-sim's log line of the tick its survival verdict failed ("tick T: survival verdict failed:
 /// ...; stale command ticks so far N, in the last 500 ticks M", sim/main.cc FinishTick), from
 /// `log` (its stderr or log file); nullopt if the verdict never failed.

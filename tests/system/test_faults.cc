@@ -45,6 +45,7 @@
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
+using stork::test::FirstNumber;
 
 namespace {
 
@@ -56,22 +57,6 @@ std::string ReadFile(const std::string& path) {
 }
 
 std::string Quote(const std::string& s) { return "'" + s + "'"; }
-
-/// Every match of `pattern`'s first group in `text`, as numbers.
-std::vector<double> AllNumbers(const std::string& text, const std::string& pattern) {
-  std::vector<double> out;
-  const std::regex re(pattern);
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it) {
-    out.push_back(std::stod((*it)[1].str()));
-  }
-  return out;
-}
-
-std::optional<double> Number(const std::string& text, const std::string& pattern) {
-  const auto v = AllNumbers(text, pattern);
-  if (v.empty()) return std::nullopt;
-  return v.front();
-}
 
 /// One `deploy/stork up --mode realtime` run in its own runs folder and DDS domain.
 class UpRun {
@@ -259,12 +244,12 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   CHECK(summary.find("  exit                  0") != std::string::npos);
   CHECK(summary.find("terminate called") == std::string::npos);
   // The safe mode began after the kill, at most 20 ticks after the last applied command.
-  const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
+  const auto lag = FirstNumber(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
   REQUIRE(lag);
   CHECK(*lag <= 20);
   CHECK(after.find("PD hold of the current joint angles + the last command's torques") != std::string::npos);
   // The restarted WBC's commands were applied again, and it resumed in the hold.
-  const auto resumed_tick = Number(after, R"(safe mode ended at tick (\d+))");
+  const auto resumed_tick = FirstNumber(after, R"(safe mode ended at tick (\d+))");
   REQUIRE(resumed_tick);
   const std::string wbc_log = run.Log("stork-wbc");
   const std::size_t restart_at = wbc_log.find("restarted by the supervisor");
@@ -273,7 +258,7 @@ TEST_CASE("SIGKILL of stork-wbc: the simulator's safe mode within 20 ticks, the 
   CHECK(wbc_log.find("DDS participant id 8", restart_at) != std::string::npos);
   CHECK(wbc_log.find("start in the one-foot hold (resumed)", restart_at) != std::string::npos);
   CHECK(wbc_log.find("phase double_support -> shift_com", restart_at) == std::string::npos);
-  const auto detected = Number(summary, R"(detected at most (\d+) ticks)");
+  const auto detected = FirstNumber(summary, R"(detected at most (\d+) ticks)");
   REQUIRE(detected);
   CHECK(*detected <= 20);
 
@@ -336,14 +321,14 @@ TEST_CASE("SIGKILL of stork-planner: stork-wbc takes the wbc-only reference with
   INFO(run.AllLogs());
   REQUIRE(!summary.empty());
   const std::string wbc_log = run.Log("stork-wbc").substr(wbc_before);
-  const auto age = Number(wbc_log, R"(\((\d+) ticks old\): planner lost)");
+  const auto age = FirstNumber(wbc_log, R"(\((\d+) ticks old\): planner lost)");
   REQUIRE(age);
   CHECK(*age <= 20);
   CHECK(back);
   CHECK(run.Log("supervisor").find("stork-planner (pid " + std::to_string(planner) + ") is gone") !=
         std::string::npos);
   CHECK(SimAlive(summary));
-  const auto lost_ticks = Number(run.Log("stork-wbc"), R"(planner lost\s+\d+ episodes, (\d+) ticks)");
+  const auto lost_ticks = FirstNumber(run.Log("stork-wbc"), R"(planner lost\s+\d+ episodes, (\d+) ticks)");
   REQUIRE(lost_ticks);
   CHECK(*lost_ticks > 0);
   std::printf("summary: planner kill: wbc-only reference %g ticks after the newest plan, for %g ticks; robot %s\n",
@@ -367,13 +352,13 @@ TEST_CASE("SIGKILL of stork-estimator: stork-wbc stops commanding, the simulator
   REQUIRE(!summary.empty());
   CHECK(silent);
   const std::string after = summary.substr(sim_before);
-  const auto lag = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
+  const auto lag = FirstNumber(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick \d+ \((\d+) ticks ago)");
   REQUIRE(lag);
   CHECK(*lag <= 20);
   // The WBC wrote nothing while the state stream was silent: its last state tick before the
   // silence is the simulator's last command tick before the safe mode (no command on old data).
-  const auto last_state = Number(run.Log("stork-wbc").substr(wbc_before), R"(no RobotState for more than \d+ ms after tick (\d+))");
-  const auto last_cmd = Number(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick (\d+))");
+  const auto last_state = FirstNumber(run.Log("stork-wbc").substr(wbc_before), R"(no RobotState for more than \d+ ms after tick (\d+))");
+  const auto last_cmd = FirstNumber(after, R"(safe mode at tick \d+ \([^)]*\): last command of tick (\d+))");
   REQUIRE(last_state);
   REQUIRE(last_cmd);
   CHECK(*last_cmd <= *last_state);
@@ -425,9 +410,9 @@ TEST_CASE("late data: a bounded CPU hog beside the services - late ticks counted
   run.Down();
   INFO(run.AllLogs());
   REQUIRE(!summary.empty());
-  const auto stale = Number(summary, R"(stale command ticks\s+(\d+))");
-  const auto overruns = Number(summary, R"(overruns\s+(\d+))");
-  const auto ticks = Number(summary, R"(ticks\s+(\d+) \()");
+  const auto stale = FirstNumber(summary, R"(stale command ticks\s+(\d+))");
+  const auto overruns = FirstNumber(summary, R"(overruns\s+(\d+))");
+  const auto ticks = FirstNumber(summary, R"(ticks\s+(\d+) \()");
   REQUIRE(stale);
   REQUIRE(overruns);
   REQUIRE(ticks);

@@ -35,6 +35,7 @@
 
 using namespace std::chrono_literals;
 using stork::test::ChildProcess;
+using stork::test::FirstNumber;
 
 namespace {
 
@@ -120,11 +121,6 @@ class TwoHosts {
   bool ok_ = false;
 };
 
-std::optional<double> Number(const std::string& text, const std::string& pattern) {
-  std::smatch m;
-  if (std::regex_search(text, m, std::regex(pattern))) return std::stod(m[1].str());
-  return std::nullopt;
-}
 
 
 }  // namespace
@@ -200,15 +196,15 @@ TEST_CASE("simulator and controllers on two hosts joined by a 0.2 ms link hold t
 
   // Every sample crossed the delayed link: ~1 SensorData (+ GroundTruth stays in A) one way and
   // ~1 JointCommand the other way per tick.
-  const auto a_to_b = Number(wire_out, R"(r0 -> r1\s+frames (\d+))");
-  const auto b_to_a = Number(wire_out, R"(r1 -> r0\s+frames (\d+))");
+  const auto a_to_b = FirstNumber(wire_out, R"(r0 -> r1\s+frames (\d+))");
+  const auto b_to_a = FirstNumber(wire_out, R"(r1 -> r0\s+frames (\d+))");
   REQUIRE(a_to_b);
   REQUIRE(b_to_a);
   CHECK(*a_to_b >= 0.9 * kDuration * 1000.0);
   CHECK(*b_to_a >= 0.9 * kDuration * 1000.0);
 
-  const auto stale = Number(out, R"(stale command ticks\s+(\d+))");
-  const auto ticks = Number(out, R"(ticks\s+(\d+))");
+  const auto stale = FirstNumber(out, R"(stale command ticks\s+(\d+))");
+  const auto ticks = FirstNumber(out, R"(ticks\s+(\d+))");
   REQUIRE(stale);
   REQUIRE(ticks);
   const std::size_t lat = out.find("sensor-to-torque");

@@ -39,6 +39,7 @@
 
 using namespace std::chrono_literals;
 using stork::test::ChildProcess;
+using stork::test::FirstNumber;
 
 namespace {
 
@@ -163,12 +164,6 @@ int EndRealtimeRun(ChildProcess& sim, Services& services, std::chrono::milliseco
 }
 
 /// `name <number>` from the simulator's summary, or nullopt.
-std::optional<double> SummaryNumber(const std::string& text, const std::string& pattern) {
-  std::smatch m;
-  if (std::regex_search(text, m, std::regex(pattern))) return std::stod(m[1].str());
-  return std::nullopt;
-}
-
 /// What a DDS lockstep run of the ball scenario recorded (every sample, in arrival order).
 struct LockstepRecord {
   int sim_exit = -1;
@@ -287,6 +282,11 @@ TEST_CASE("stork-sim's survival-verdict line gives the stale ticks before the fa
   CHECK(stork::test::StaleTicksBeforeFailure(log.substr(log.find("tick 2521"))) == 76L);  // first line
   CHECK_FALSE(stork::test::VerdictFailureLine("[info] running\n[warning] safe mode at tick 5\n"));
   CHECK_FALSE(stork::test::StaleTicksBeforeFailure("verdict               alive\n"));
+  // The summary-number helper the system tests share: the first match's first group.
+  CHECK(FirstNumber(log, R"(last command of tick \d+ \((\d+) ticks ago)") == 16.0);
+  CHECK(FirstNumber(log, R"(safe mode ended at tick (\d+))") == 2530.0);
+  CHECK(FirstNumber("p50 12.5 p99 40.25", R"(p99 ([\d.]+))") == 40.25);
+  CHECK_FALSE(FirstNumber(log, R"(no such line (\d+))"));
 }
 
 TEST_CASE("four processes in lockstep give the in-process loop's JointCommand stream bit for bit",
@@ -451,10 +451,10 @@ TEST_CASE("four processes in realtime keep applied commands at most 2 ticks old 
     INFO(services.Logs());
     REQUIRE(sim_rc == 0);
 
-    const auto ticks = SummaryNumber(out, R"(ticks\s+(\d+))");
-    const auto stale = SummaryNumber(out, R"(stale command ticks\s+(\d+))");
-    const auto p50 = SummaryNumber(out, R"(sensor-to-torque us\s+p50 ([\d.]+))");
-    const auto p99 = SummaryNumber(out, R"(sensor-to-torque us.* p99 ([\d.]+))");
+    const auto ticks = FirstNumber(out, R"(ticks\s+(\d+))");
+    const auto stale = FirstNumber(out, R"(stale command ticks\s+(\d+))");
+    const auto p50 = FirstNumber(out, R"(sensor-to-torque us\s+p50 ([\d.]+))");
+    const auto p99 = FirstNumber(out, R"(sensor-to-torque us.* p99 ([\d.]+))");
     REQUIRE(ticks);
     REQUIRE(stale);
     REQUIRE(p50);
