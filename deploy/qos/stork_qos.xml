@@ -15,7 +15,8 @@
                                              UDPv4 only, data-sharing OFF (a killed peer cannot
                                              leave a lock in its shared memory)
 
-  Latency levers (measured in docs/dds.md): data-sharing delivery (the per-tick types are plain),
+  Latency levers (measured in docs/dds.md): data-sharing delivery (bounded types only: SensorData
+  and JointCommand; fastddsgen 2.3.0 reports the types with an enum unbounded, docs/dds.md),
   synchronous publication (no publisher thread hop), WaitSets in the reading thread (set in code,
   which is not QoS), BEST_EFFORT + KEEP_LAST 1 for realtime streams.
 -->

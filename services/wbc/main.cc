@@ -129,8 +129,11 @@ class WbcProcess {
       // Lockstep, tpmpc: the SwingPlan of tick k follows RobotState k (the planner works on it),
       // so wait for the plan first and take the state after it, already here: this thread then
       // wakes once per tick instead of twice (docs/dds.md "Lockstep cost"). No plan within the
-      // poll: on to the state as before (SwingFor waits out plan_timeout and reports it).
+      // poll: on to the state as before (SwingFor waits out the rest of plan_timeout, counted
+      // from here, and reports it).
       if (shell_.mode == Mode::kLockstep && plan_reader_ && !plan_pending_) {
+        plan_wait_start_ = std::chrono::steady_clock::now();
+        plan_wait_started_ = true;
         plan_pending_ = plan_reader_->WaitTake(plan_msg_, kPoll);
       }
       if (!state_reader_.WaitTake(state_msg_, wait)) {
@@ -231,8 +234,9 @@ class WbcProcess {
       return &reference_;
     }
     // Lockstep: every SwingPlan arrives, in order; the one of tick k follows RobotState k.
-    const auto until = std::chrono::steady_clock::now() +
-                       std::chrono::nanoseconds(static_cast<std::int64_t>(shell_.plan_timeout * 1e9));
+    const auto start = plan_wait_started_ ? plan_wait_start_ : std::chrono::steady_clock::now();
+    plan_wait_started_ = false;
+    const auto until = start + std::chrono::nanoseconds(static_cast<std::int64_t>(shell_.plan_timeout * 1e9));
     while (!(have_plan_ && plan_tick_ >= k) && !g_stop) {
       if (!plan_pending_) {  // else: taken in Run() before this tick's state
         const auto left = until - std::chrono::steady_clock::now();
@@ -370,6 +374,8 @@ class WbcProcess {
   std::uint64_t plan_tick_ = 0;
   bool have_plan_ = false;
   bool plan_pending_ = false;  ///< lockstep: plan_msg_ holds a SwingPlan taken but not yet used
+  bool plan_wait_started_ = false;  ///< lockstep: Run() waited for this tick's plan from ...
+  std::chrono::steady_clock::time_point plan_wait_start_{};  ///< ... here (plan_timeout counts from it)
   bool plan_lost_ = false;
   wbc::SwingReference reference_;
   wbc::StandPhase last_phase_ = wbc::StandPhase::kDoubleSupport;

@@ -163,7 +163,6 @@ int EndRealtimeRun(ChildProcess& sim, Services& services, std::chrono::milliseco
   return *rc;
 }
 
-/// `name <number>` from the simulator's summary, or nullopt.
 /// What a DDS lockstep run of the ball scenario recorded (every sample, in arrival order).
 struct LockstepRecord {
   int sim_exit = -1;

@@ -162,6 +162,8 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
         CHECK(r.reliability().kind == rs.reliability().kind);
         CHECK(r.history().depth == rs.history().depth);
         CHECK(r.durability().kind == rs.durability().kind);
+        CHECK(r.deadline().period == rs.deadline().period);
+        CHECK(r.liveliness().lease_duration == rs.liveliness().lease_duration);
       }
     }
   }
