@@ -58,12 +58,12 @@
     </participant>
 
     <!-- Lockstep: reliable and keep-all, so every tick reaches every reader (determinism, logging).
-         A stuck reader blocks write() for at most max_blocking_time; the writer reports it. No DDS
-         deadline and no finite liveliness lease (as on the realtime control path): each re-arms
-         a timer of Fast DDS's event thread on every sample, a thread wake-up per message; the
-         200 ms deadline and lease they had were only a coarse "stream stalled" alarm, which the
-         application's watchdogs give from header stamps (docs/dds.md). Without them a lockstep
-         tick takes 24 context switches instead of 30 (docs/dds.md "Lockstep cost"). -->
+         A stuck reader blocks write() for at most max_blocking_time; the writer reports it. The
+         200 ms deadline is only a coarse "stream stalled" alarm: lockstep timing is measured in the
+         application from header stamps (1 ms DDS deadlines misfire in Fast DDS 2.9.1). Without the
+         deadline and the lease a lockstep tick takes ~6 fewer thread switches (their timers wake
+         Fast DDS's event thread on every sample), but two system tests then failed in CI: kept
+         for now (docs/dds.md "Lockstep cost"). -->
     <data_writer profile_name="stork_lockstep_stream_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -80,6 +80,12 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>50000000</nanosec></announcement_period>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
       <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
            period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
@@ -99,6 +105,11 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
     </data_reader>
 
@@ -295,6 +306,12 @@
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>50000000</nanosec></announcement_period>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
       <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
            period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
@@ -313,6 +330,11 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
+        </liveliness>
+        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
     </data_reader>
     <data_writer profile_name="stork_realtime_stream_writer_udp">
