@@ -133,7 +133,6 @@ class WbcProcess {
       // from here, and reports it).
       if (shell_.mode == Mode::kLockstep && plan_reader_ && !plan_pending_) {
         plan_wait_start_ = std::chrono::steady_clock::now();
-        plan_wait_started_ = true;
         plan_pending_ = plan_reader_->WaitTake(plan_msg_, kPoll);
       }
       if (!state_reader_.WaitTake(state_msg_, wait)) {
@@ -234,8 +233,8 @@ class WbcProcess {
       return &reference_;
     }
     // Lockstep: every SwingPlan arrives, in order; the one of tick k follows RobotState k.
-    const auto start = plan_wait_started_ ? plan_wait_start_ : std::chrono::steady_clock::now();
-    plan_wait_started_ = false;
+    const auto start = plan_wait_start_.value_or(std::chrono::steady_clock::now());
+    plan_wait_start_.reset();
     const auto until = start + std::chrono::nanoseconds(static_cast<std::int64_t>(shell_.plan_timeout * 1e9));
     while (!(have_plan_ && plan_tick_ >= k) && !g_stop) {
       if (!plan_pending_) {  // else: taken in Run() before this tick's state
@@ -374,8 +373,8 @@ class WbcProcess {
   std::uint64_t plan_tick_ = 0;
   bool have_plan_ = false;
   bool plan_pending_ = false;  ///< lockstep: plan_msg_ holds a SwingPlan taken but not yet used
-  bool plan_wait_started_ = false;  ///< lockstep: Run() waited for this tick's plan from ...
-  std::chrono::steady_clock::time_point plan_wait_start_{};  ///< ... here (plan_timeout counts from it)
+  /// lockstep: when Run() began waiting for this tick's plan (plan_timeout counts from it)
+  std::optional<std::chrono::steady_clock::time_point> plan_wait_start_;
   bool plan_lost_ = false;
   wbc::SwingReference reference_;
   wbc::StandPhase last_phase_ = wbc::StandPhase::kDoubleSupport;

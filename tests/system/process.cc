@@ -145,10 +145,9 @@ std::optional<double> FirstNumber(const std::string& text, const std::string& pa
 std::optional<long> StaleTicksBeforeFailure(const std::string& log) {
   const std::optional<std::string> line = VerdictFailureLine(log);
   if (!line) return std::nullopt;
-  static const std::regex recent(R"(in the last \d+ ticks (\d+))");
-  std::smatch m;
-  if (!std::regex_search(*line, m, recent)) return std::nullopt;
-  return std::stol(m[1]);
+  const std::optional<double> recent = FirstNumber(*line, R"(in the last \d+ ticks (\d+))");
+  if (!recent) return std::nullopt;
+  return static_cast<long>(*recent);
 }
 
 }  // namespace stork::test
