@@ -58,6 +58,10 @@ struct RuntimeConfig {
   double startup_timeout = 30.0;        ///< lockstep: wait this long for a commander to match [s]
   int wait_ground_truth_readers = 0;    ///< lockstep: also wait for this many GroundTruth readers
   int wait_sensor_readers = 1;          ///< wait for this many SensorData readers before tick 0
+  /// Before tick 0, also wait until this many disturbance requests (distinct ids) were taken:
+  /// a script that writes its requests before starting the simulator makes them land on their
+  /// start_time even if discovery of its writer is slower than the first ticks.
+  int wait_disturbances = 0;
   int realtime_max_age_ticks = stork::sim::kDefaultCommandHoldTicks;  ///< realtime: oldest command tick still applied (ZOH) [ticks]
   int realtime_warmup_ticks = 100;      ///< realtime: first ticks run lockstep-like (see Warmup) [ticks]
   std::string qos_file;                 ///< empty: the default search (common/dds/qos.h)
@@ -70,13 +74,14 @@ struct RuntimeConfig {
 void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   auto root = stork::config::Section::LoadFile(path);
   root.RejectUnknownKeys({"command_timeout", "strict", "startup_timeout", "wait_ground_truth_readers",
-                          "wait_sensor_readers", "realtime_max_age_ticks", "realtime_warmup_ticks", "qos_file",
-                          "safe_mode", "safe_mode_ramp_ticks"});
+                          "wait_sensor_readers", "wait_disturbances", "realtime_max_age_ticks",
+                          "realtime_warmup_ticks", "qos_file", "safe_mode", "safe_mode_ramp_ticks"});
   root.Get("command_timeout", rt.command_timeout, stork::config::Positive());
   root.Get("strict", rt.strict);
   root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
   root.Get("wait_ground_truth_readers", rt.wait_ground_truth_readers, stork::config::InRange(0, 64));
   root.Get("wait_sensor_readers", rt.wait_sensor_readers, stork::config::InRange(1, 64));
+  root.Get("wait_disturbances", rt.wait_disturbances, stork::config::InRange(0, 64));
   root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
   root.Get("realtime_warmup_ticks", rt.realtime_warmup_ticks, stork::config::InRange(1, 100000));
   root.Get("qos_file", rt.qos_file);
@@ -202,25 +207,31 @@ class SimProcess {
   }
 
   /// A commander must be there before tick 0: in lockstep every tick would time out, in realtime
-  /// the robot would start on the damping fallback.
+  /// the robot would start on the damping fallback. With wait_disturbances, the requests too: they
+  /// are taken (and scheduled, or started if due at t = 0) as tick 0 would take them.
   bool WaitForPeers() {
     const auto until = std::chrono::steady_clock::now() +
                        std::chrono::milliseconds(static_cast<long>(rt_.startup_timeout * 1e3));
-    spdlog::info("{}: waiting for a JointCommand writer, {} SensorData reader(s){}",
+    spdlog::info("{}: waiting for a JointCommand writer, {} SensorData reader(s){}{}",
                  stork::dds::ModeName(rt_.mode), rt_.wait_sensor_readers,
                  rt_.wait_ground_truth_readers > 0
-                     ? fmt::format(" and {} GroundTruth reader(s)", rt_.wait_ground_truth_readers)
-                     : std::string());
+                     ? fmt::format(", {} GroundTruth reader(s)", rt_.wait_ground_truth_readers)
+                     : std::string(),
+                 rt_.wait_disturbances > 0 ? fmt::format(", {} disturbance request(s)", rt_.wait_disturbances)
+                                           : std::string());
     while (!g_stop) {
+      if (rt_.wait_disturbances > 0) ServiceDisturbances();
       const bool ok = node_.command.events().matched >= 1 &&
                       node_.sensor.events().matched >= rt_.wait_sensor_readers &&
-                      node_.truth.events().matched >= rt_.wait_ground_truth_readers;
+                      node_.truth.events().matched >= rt_.wait_ground_truth_readers &&
+                      counters_.disturbances >= static_cast<std::uint64_t>(rt_.wait_disturbances);
       if (ok) return true;
       if (std::chrono::steady_clock::now() > until) {
-        spdlog::error("{}: no commander matched within {} s (command writers {}, sensor readers {}, "
-                      "ground-truth readers {})",
-                      stork::dds::ModeName(rt_.mode), rt_.startup_timeout, node_.command.events().matched, node_.sensor.events().matched,
-                      node_.truth.events().matched);
+        spdlog::error("{}: not every peer was there within {} s (command writers {}, sensor readers {}, "
+                      "ground-truth readers {}, disturbance requests {} of {})",
+                      stork::dds::ModeName(rt_.mode), rt_.startup_timeout, node_.command.events().matched,
+                      node_.sensor.events().matched, node_.truth.events().matched, counters_.disturbances,
+                      rt_.wait_disturbances);
         return false;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -781,7 +792,7 @@ int DoMain(int argc, char** argv) {
   std::string config_path, runtime_path, mode = "lockstep", log_level = "info", log_file;
   RuntimeConfig rt;
   std::optional<double> duration, command_timeout;
-  std::optional<int> wait_truth, wait_sensor;
+  std::optional<int> wait_truth, wait_sensor, wait_disturbances;
   std::optional<double> startup_timeout;
   bool strict = false;
   std::optional<std::string> safe_mode;
@@ -790,7 +801,8 @@ int DoMain(int argc, char** argv) {
                  "else in the source tree)");
   app.add_option("--runtime-config", runtime_path,
                  "process settings YAML: command_timeout, strict, startup_timeout, "
-                 "wait_ground_truth_readers, realtime_max_age_ticks, realtime_warmup_ticks, "
+                 "wait_ground_truth_readers, wait_sensor_readers, wait_disturbances, "
+                 "realtime_max_age_ticks, realtime_warmup_ticks, "
                  "qos_file, safe_mode, safe_mode_ramp_ticks");
   app.add_option("--mode", mode, "timing mode")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--duration", duration, "simulated seconds to run, 0 = until SIGINT/SIGTERM")
@@ -804,8 +816,13 @@ int DoMain(int argc, char** argv) {
   app.add_option("--wait-sensor-readers", wait_sensor,
                  "wait for this many SensorData readers before tick 0 (default 1)")
       ->check(CLI::Range(1, 64));
+  app.add_option("--wait-disturbances", wait_disturbances,
+                 "wait until this many disturbance requests (distinct ids) were received before "
+                 "tick 0, so requests written before the simulator started land on their start_time "
+                 "(default 0)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--startup-timeout", startup_timeout,
-                 "seconds to wait for a commander (and GroundTruth readers) before tick 0")
+                 "seconds to wait for a commander (and the readers and requests waited for) before tick 0")
       ->check(stork::cli::Positive());
   app.add_option("--safe-mode", safe_mode,
                  "realtime: torque when no usable command arrives: feedforward_hold (PD hold of "
@@ -833,6 +850,7 @@ int DoMain(int argc, char** argv) {
     if (strict) rt.strict = true;
     if (wait_truth) rt.wait_ground_truth_readers = *wait_truth;
     if (wait_sensor) rt.wait_sensor_readers = *wait_sensor;
+    if (wait_disturbances) rt.wait_disturbances = *wait_disturbances;
     if (startup_timeout) rt.startup_timeout = *startup_timeout;
     if (safe_mode) rt.safe_mode = stork::sim::ParseSafeMode(*safe_mode, "--safe-mode");
     if (config_path.empty()) config_path = DefaultSimConfigPath();

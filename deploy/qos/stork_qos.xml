@@ -63,7 +63,12 @@
          application from header stamps (1 ms DDS deadlines misfire in Fast DDS 2.9.1). Without the
          deadline and the lease a lockstep tick takes ~6 fewer thread switches (their timers wake
          Fast DDS's event thread on every sample), but two system tests then failed in CI: kept
-         for now (docs/dds.md "Lockstep cost"). -->
+         for now (docs/dds.md "Lockstep cost"). The writers are TRANSIENT_LOCAL (the readers
+         VOLATILE): a reader that matches late gets nothing old, but stork-bag, which finds topics
+         by discovery and mirrors each writer's durability, gets the samples written before its
+         reader matched (in `up --record` the first JointCommands of a run were missed, 1 run in 5).
+         KEEP_ALL then keeps the last 1024 samples; a full history drops its oldest acknowledged
+         one on each write (docs/dds.md "Late recorders"). -->
     <data_writer profile_name="stork_lockstep_stream_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -77,7 +82,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>1</sec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
         <liveliness>
@@ -303,7 +308,7 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>1</sec></max_blocking_time>
         </reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
         <liveliness>

@@ -189,7 +189,9 @@ TEST_CASE("a disturbance request written before the simulator exists reaches it,
   // The event topic is transient-local: a request written while no simulator's reader has
   // matched (here: no simulator at all yet; in a demo run, one whose reader had not yet matched
   // the writer that had matched it) is delivered when it matches. The same id written twice is
-  // applied once.
+  // applied once. --wait-disturbances 1 holds tick 0 until it has arrived: this test's writer can
+  // be discovered 100+ ms after the commander, hundreds of ticks into a fast lockstep run (the
+  // request then landed at t = 0.3-0.8 s instead of 0.2 s in 1 run of 5).
   const int domain = stork::test::TestDomainId(1);
   setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   const std::string logs = stork::test::TestLogDir() + "/event_late_sim";
@@ -210,7 +212,8 @@ TEST_CASE("a disturbance request written before the simulator exists reaches it,
 
   ChildProcess commander(STORK_HOLD_COMMANDER_EXE, {"--mode", "lockstep", "--log-level", "warn"},
                          Env(domain), logs + "_commander");
-  ChildProcess sim(STORK_SIM_EXE, {"--mode", "lockstep", "--duration", "1", "--startup-timeout", "20"},
+  ChildProcess sim(STORK_SIM_EXE, {"--mode", "lockstep", "--duration", "1", "--startup-timeout", "20",
+                                     "--wait-disturbances", "1"},
                    Env(domain), logs + "_sim");
   // ACCEPTED at its start_time (DONE would come after the recovery window, past this 1 s run).
   bool accepted = false;
