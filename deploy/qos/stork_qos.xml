@@ -66,7 +66,7 @@
          for now (docs/dds.md "Lockstep cost"). The writers are TRANSIENT_LOCAL (the readers
          VOLATILE): a reader that matches late gets nothing old, but stork-bag, which finds topics
          by discovery and mirrors each writer's durability, gets the samples written before its
-         reader matched (in `up --record` the first JointCommands of a run were missed, 1 run in 5).
+         reader matched (a recording `deploy/stork up` missed the first JointCommands, 1 run in 5).
          KEEP_ALL then keeps the last 1024 samples; a full history drops its oldest acknowledged
          one on each write (docs/dds.md "Late recorders"). -->
     <data_writer profile_name="stork_lockstep_stream_writer">
