@@ -58,17 +58,16 @@
     </participant>
 
     <!-- Lockstep: reliable and keep-all, so every tick reaches every reader (determinism, logging).
-         A stuck reader blocks write() for at most max_blocking_time; the writer reports it. The
-         200 ms deadline is only a coarse "stream stalled" alarm: lockstep timing is measured in the
-         application from header stamps (1 ms DDS deadlines misfire in Fast DDS 2.9.1). Without the
-         deadline and the lease a lockstep tick takes ~6 fewer thread switches (their timers wake
-         Fast DDS's event thread on every sample), but two system tests then failed in CI: kept
-         for now (docs/dds.md "Lockstep cost"). The writers are TRANSIENT_LOCAL (the readers
-         VOLATILE): a reader that matches late gets nothing old, but stork-bag, which finds topics
-         by discovery and mirrors each writer's durability, gets the samples written before its
-         reader matched (a recording `deploy/stork up` missed the first JointCommands, 1 run in 5).
-         KEEP_ALL then keeps the last 1024 samples; a full history drops its oldest acknowledged
-         one on each write (docs/dds.md "Late recorders"). -->
+         A stuck reader blocks write() for at most max_blocking_time; the writer reports it. No DDS
+         deadline and no finite liveliness lease (as on the realtime control path): each re-arms a
+         timer of Fast DDS's event thread on every sample, a thread wake-up per message. The 200 ms
+         ones they had were only a coarse "stream stalled" alarm; lockstep timing and silences are
+         measured in the application from header stamps (the simulator's command watchdog). They
+         went in session 9, once the two start-up races a faster lockstep exposed were fixed
+         (docs/dds.md "Lockstep cost"). VOLATILE: a recorder's reader that matches late misses the
+         first samples, so a recording `deploy/stork up` starts the simulator only once the
+         recorder reads every per-tick topic; TRANSIENT_LOCAL writers would hand it their history
+         but made a lockstep tick ~12 % slower (docs/dds.md "Late recorders"). -->
     <data_writer profile_name="stork_lockstep_stream_writer">
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
@@ -82,15 +81,9 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>1</sec></max_blocking_time>
         </reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>50000000</nanosec></announcement_period>
-        </liveliness>
-        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
       <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
            period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
@@ -110,11 +103,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>AUTOMATIC</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
-        </liveliness>
-        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
     </data_reader>
 
@@ -308,15 +296,9 @@
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>1</sec></max_blocking_time>
         </reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
-          <announcement_period><sec>0</sec><nanosec>50000000</nanosec></announcement_period>
-        </liveliness>
-        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
       <!-- Reliable over UDP: readers acknowledge on a writer's heartbeat. Fast DDS's default
            period (3 s) would let 1 kHz samples pile up unacknowledged (and a process exit lose
@@ -335,11 +317,6 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
-        <liveliness>
-          <kind>AUTOMATIC</kind>
-          <lease_duration><sec>0</sec><nanosec>200000000</nanosec></lease_duration>
-        </liveliness>
-        <deadline><period><sec>0</sec><nanosec>200000000</nanosec></period></deadline>
       </qos>
     </data_reader>
     <data_writer profile_name="stork_realtime_stream_writer_udp">

@@ -1,7 +1,6 @@
 // Test helper for test_bag: publishes SensorData and JointCommand with known content (a function
 // of the tick) at a fixed rate over stork_dds's lockstep (reliable, keep-all) profiles, after the
-// given number of readers matched, then (with --linger-readers) waits for that many readers, then
-// for acknowledgments, and prints what it sent.
+// given number of readers matched, then waits for acknowledgments and prints what it sent.
 
 #include <chrono>
 #include <cstdio>
@@ -20,12 +19,9 @@ int DoMain(int argc, char** argv) {
   int count = 2000;
   double rate = 1000.0;
   int readers = 1;
-  int linger = 0;
   app.add_option("--count", count)->check(CLI::PositiveNumber);
   app.add_option("--rate", rate)->check(CLI::PositiveNumber);
   app.add_option("--wait-readers", readers)->check(CLI::NonNegativeNumber);
-  app.add_option("--linger-readers", linger, "after the last sample, wait for this many readers")
-      ->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
   stork::log::Init("bag_test_publisher", "warn");
 
@@ -61,11 +57,6 @@ int DoMain(int argc, char** argv) {
     failures += command.Write(c) ? 0 : 1;
     next += period;
     std::this_thread::sleep_until(next);
-  }
-  if (linger > 0 && (!sensor.WaitMatched(linger, std::chrono::seconds(20)) ||
-                     !command.WaitMatched(linger, std::chrono::seconds(20)))) {
-    std::fprintf(stderr, "bag_test_publisher: late readers did not match\n");
-    return 3;
   }
   sensor.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));
   command.get()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(10, 0));

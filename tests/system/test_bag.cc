@@ -37,7 +37,6 @@ constexpr int kDomainKill = 182;
 constexpr int kDomainPlay = 183;
 constexpr int kDomainNode = 184;
 constexpr int kDomainFull = 185;
-constexpr int kDomainLate = 186;
 // ctest reports this exit code as "skipped" (SKIP_RETURN_CODE in tests/bag.cmake).
 constexpr int kSkipCode = 77;
 
@@ -171,42 +170,6 @@ std::string RecordPublisher(const fs::path& bag, int domain, int count, const st
 
 }  // namespace
 
-TEST_CASE("stork-bag record started after a lockstep writer has published gets every sample from "
-          "the first", "[system]") {
-  // stork-bag creates a reader only when discovery shows it a writer: it matches some samples
-  // into a run (in `up --record`, the first JointCommands). The lockstep writers are
-  // TRANSIENT_LOCAL and keep their last 1024 samples; the recorder mirrors that durability.
-  const fs::path dir = TempDir();
-  const fs::path bag = dir / "late.mcap";
-  const int n = 600;  // 0.6 s at 1 kHz; the recorder starts 0.3 s in
-  Child pub = Spawn({kBin + "/bag_test_publisher", "--count", std::to_string(n), "--wait-readers", "0",
-                     "--linger-readers", "1"},
-                    kDomainLate, dir / "late_pub.log");
-  Reaper reaper{{&pub}};
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  Child rec = Spawn({kBin + "/stork-bag", "record", "-o", bag.string()}, kDomainLate, dir / "late_record.log");
-  reaper.children.push_back(&rec);
-  const int pub_rc = Wait(pub, 40);
-  INFO(Slurp(dir / "late_pub.log"));
-  REQUIRE(pub_rc == 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  ::kill(rec.pid, SIGINT);
-  const int rec_rc = Wait(rec, 15);
-  INFO(Slurp(dir / "late_record.log"));
-  REQUIRE(rec_rc == 0);
-  McapReader r(bag.string());
-  REQUIRE(r.ReadSummary());
-  for (const std::string topic : {"stork/sensor_data", "stork/joint_command"}) {
-    INFO(topic);
-    const auto msgs = TopicMessages(r, topic);
-    REQUIRE(msgs.size() == static_cast<std::size_t>(n));
-    for (int k = 0; k < n; ++k) {
-      REQUIRE(Tick(msgs[k]) == static_cast<std::uint64_t>(k));
-      REQUIRE(msgs[k].sequence == static_cast<std::uint32_t>(k + 1));
-    }
-  }
-}
-
 TEST_CASE("stork-bag record receives every sample and SIGINT closes the file", "[system]") {
   const fs::path dir = TempDir();
   const fs::path bag = dir / "record.mcap";
@@ -233,7 +196,7 @@ TEST_CASE("stork-bag record receives every sample and SIGINT closes the file", "
     INFO(c.topic);
     CHECK(c.message_encoding == "cdr");
     CHECK(c.metadata.at("reliability") == "reliable");
-    CHECK(c.metadata.at("durability") == "transient_local");  // as the lockstep stream writers
+    CHECK(c.metadata.at("durability") == "volatile");
     CHECK(c.metadata.count("history") == 1);
     const Schema& s = r.summary().schemas.at(c.schema_id);
     CHECK(s.encoding == "omgidl");

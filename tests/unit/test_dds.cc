@@ -108,6 +108,17 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
                 r) == ReturnCode_t::RETCODE_OK);
     CHECK(r.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
     CHECK(r.history().kind == fdds::KEEP_ALL_HISTORY_QOS);
+    // No per-sample timer work (a deadline re-arm, a liveliness assertion): the watchdogs instead.
+    fdds::DataWriterQos w;
+    REQUIRE(p.publisher()->get_datawriter_qos_from_profile(
+                stork::dds::WriterProfile(stork::dds::Mode::kLockstep, stork::dds::Flow::kStream),
+                w) == ReturnCode_t::RETCODE_OK);
+    CHECK(w.deadline().period == eprosima::fastrtps::c_TimeInfinite);
+    CHECK(w.liveliness().lease_duration == eprosima::fastrtps::c_TimeInfinite);
+    CHECK(r.deadline().period == eprosima::fastrtps::c_TimeInfinite);
+    CHECK(r.liveliness().lease_duration == eprosima::fastrtps::c_TimeInfinite);
+    // VOLATILE writers: a transient-local history made a lockstep tick slower (docs/dds.md).
+    CHECK(w.durability().kind == fdds::VOLATILE_DURABILITY_QOS);
   }
   SECTION("isolated profiles: each shared one again with UDPv4 only and no data-sharing") {
     using stork::dds::Flow;
