@@ -48,6 +48,10 @@ constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // a failure of the simulator process itself
 constexpr int kExitUsage = 2;
 
+/// Most disturbance requests --wait-disturbances can wait for: a request writer keeps its last 16
+/// (stork_event_writer, KEEP_LAST 16) and the simulator schedules at most 16 (kMaxScheduled).
+constexpr int kMaxWaitDisturbances = 16;
+
 /// Settings of the process shell (not of the physics): timing protocol and start-up. Defaults
 /// here; overridden by --runtime-config FILE, then by flags.
 struct RuntimeConfig {
@@ -55,12 +59,13 @@ struct RuntimeConfig {
   double duration = 0.0;                ///< simulated seconds, 0 = until SIGINT/SIGTERM
   double command_timeout = 1.0;         ///< lockstep: wait for the tick's command at most this [s]
   bool strict = false;                  ///< lockstep: a missing command ends the run (exit 1)
-  double startup_timeout = 30.0;        ///< lockstep: wait this long for a commander to match [s]
+  double startup_timeout = 30.0;        ///< wait this long for the peers (and requests) before tick 0 [s]
   int wait_ground_truth_readers = 0;    ///< lockstep: also wait for this many GroundTruth readers
   int wait_sensor_readers = 1;          ///< wait for this many SensorData readers before tick 0
   /// Before tick 0, also wait until this many disturbance requests (distinct ids) were taken:
   /// a script that writes its requests before starting the simulator makes them land on their
-  /// start_time even if discovery of its writer is slower than the first ticks.
+  /// start_time even if discovery of its writer is slower than the first ticks. At most
+  /// kMaxWaitDisturbances: a writer's history (KEEP_LAST 16) and the schedule hold 16.
   int wait_disturbances = 0;
   int realtime_max_age_ticks = stork::sim::kDefaultCommandHoldTicks;  ///< realtime: oldest command tick still applied (ZOH) [ticks]
   int realtime_warmup_ticks = 100;      ///< realtime: first ticks run lockstep-like (see Warmup) [ticks]
@@ -81,7 +86,7 @@ void LoadRuntimeConfig(const std::string& path, RuntimeConfig& rt) {
   root.Get("startup_timeout", rt.startup_timeout, stork::config::Positive());
   root.Get("wait_ground_truth_readers", rt.wait_ground_truth_readers, stork::config::InRange(0, 64));
   root.Get("wait_sensor_readers", rt.wait_sensor_readers, stork::config::InRange(1, 64));
-  root.Get("wait_disturbances", rt.wait_disturbances, stork::config::InRange(0, 64));
+  root.Get("wait_disturbances", rt.wait_disturbances, stork::config::InRange(0, kMaxWaitDisturbances));
   root.Get("realtime_max_age_ticks", rt.realtime_max_age_ticks, stork::config::InRange(0, 1000));
   root.Get("realtime_warmup_ticks", rt.realtime_warmup_ticks, stork::config::InRange(1, 100000));
   root.Get("qos_file", rt.qos_file);
@@ -227,11 +232,14 @@ class SimProcess {
                       counters_.disturbances >= static_cast<std::uint64_t>(rt_.wait_disturbances);
       if (ok) return true;
       if (std::chrono::steady_clock::now() > until) {
-        spdlog::error("{}: not every peer was there within {} s (command writers {}, sensor readers {}, "
-                      "ground-truth readers {}, disturbance requests {} of {})",
+        spdlog::error("{}: not every peer was there within {} s (command writers {}, sensor readers {} "
+                      "of {}, ground-truth readers {} of {}{})",
                       stork::dds::ModeName(rt_.mode), rt_.startup_timeout, node_.command.events().matched,
-                      node_.sensor.events().matched, node_.truth.events().matched, counters_.disturbances,
-                      rt_.wait_disturbances);
+                      node_.sensor.events().matched, rt_.wait_sensor_readers, node_.truth.events().matched,
+                      rt_.wait_ground_truth_readers,
+                      rt_.wait_disturbances > 0 ? fmt::format(", disturbance requests {} of {}",
+                                                              counters_.disturbances, rt_.wait_disturbances)
+                                                : std::string());
         return false;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -781,6 +789,8 @@ class SimProcess {
   stork::msg::Disturbance disturbance_msg_;
   stork::msg::DisturbanceReport report_msg_;
   static constexpr std::size_t kMaxScheduled = 16;
+  static_assert(static_cast<std::size_t>(kMaxWaitDisturbances) <= kMaxScheduled,
+                "every request --wait-disturbances waits for can be scheduled");
   static constexpr std::size_t kRecentIds = 64;
   std::array<std::uint32_t, kRecentIds> recent_ids_{};  ///< ring of the last request ids taken
   std::size_t recent_count_ = 0;
@@ -817,10 +827,10 @@ int DoMain(int argc, char** argv) {
                  "wait for this many SensorData readers before tick 0 (default 1)")
       ->check(CLI::Range(1, 64));
   app.add_option("--wait-disturbances", wait_disturbances,
-                 "wait until this many disturbance requests (distinct ids) were received before "
+                 "wait until this many disturbance requests (distinct ids, 0-16) were received before "
                  "tick 0, so requests written before the simulator started land on their start_time "
                  "(default 0)")
-      ->check(CLI::Range(0, 64));
+      ->check(CLI::Range(0, kMaxWaitDisturbances));
   app.add_option("--startup-timeout", startup_timeout,
                  "seconds to wait for a commander (and the readers and requests waited for) before tick 0")
       ->check(stork::cli::Positive());

@@ -61,12 +61,12 @@
          A stuck reader blocks write() for at most max_blocking_time; the writer reports it. No DDS
          deadline and no finite liveliness lease (as on the realtime control path): each re-arms a
          timer of Fast DDS's event thread on every sample, a thread wake-up per message. The 200 ms
-         ones they had were only a coarse "stream stalled" alarm; lockstep timing and silences are
-         measured in the application from header stamps (the simulator's command watchdog). They
+         ones they had were only a coarse "stream stalled" alarm; in lockstep the simulator's per-tick
+         command timeout and the services' input watchdogs see a stalled stream. They
          went in session 9, once the two start-up races a faster lockstep exposed were fixed
          (docs/dds.md "Lockstep cost"). VOLATILE: a recorder's reader that matches late misses the
          first samples, so a recording `deploy/stork up` starts the simulator only once the
-         recorder reads every per-tick topic; TRANSIENT_LOCAL writers would hand it their history
+         recorder has a reader for every per-tick topic; TRANSIENT_LOCAL writers would hand it their history
          but made a lockstep tick ~12 % slower (docs/dds.md "Late recorders"). -->
     <data_writer profile_name="stork_lockstep_stream_writer">
       <topic>
