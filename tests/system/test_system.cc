@@ -191,7 +191,7 @@ TEST_CASE("a disturbance request written before the simulator exists reaches it,
   // the writer that had matched it) is delivered when it matches. The same id written twice is
   // applied once. --wait-disturbances 1 holds tick 0 until it has arrived: this test's writer can
   // be discovered 100+ ms after the commander, hundreds of ticks into a fast lockstep run (the
-  // request then landed at t = 0.3-0.8 s instead of 0.2 s in 1 run of 5).
+  // request then landed at t = 0.3-0.8 s instead of 0.2 s in 3 of 13 runs).
   const int domain = stork::test::TestDomainId(1);
   setenv("STORK_DOMAIN_ID", std::to_string(domain).c_str(), 1);
   const std::string logs = stork::test::TestLogDir() + "/event_late_sim";

@@ -108,7 +108,8 @@ TEST_CASE("the QoS file loads and holds every profile the code names", "[unit][d
                 r) == ReturnCode_t::RETCODE_OK);
     CHECK(r.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS);
     CHECK(r.history().kind == fdds::KEEP_ALL_HISTORY_QOS);
-    // No per-sample timer work (a deadline re-arm, a liveliness assertion): the watchdogs instead.
+    // No per-sample timer work (a deadline re-arm, a liveliness assertion): the simulator's per-tick
+    // command timeout and the services' input watchdogs see a stalled stream instead.
     fdds::DataWriterQos w;
     REQUIRE(p.publisher()->get_datawriter_qos_from_profile(
                 stork::dds::WriterProfile(stork::dds::Mode::kLockstep, stork::dds::Flow::kStream),
